@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+// What the detector reports for one frame (../shared/RECORDING.md "Detections").
+#pragma once
+
+#include <cstdint>
+
+namespace cuboid {
+
+/// Counters of one frame. Every capacity in the configuration has a counter here that goes
+/// up when the capacity is reached (the work that did not fit is dropped, the frame goes on).
+/// Names in the JSON output are counterName() of each entry; zero counters may be omitted.
+enum class Counter : int {
+  // Colour stage.
+  ColorComponents,        ///< connected components found (all classes)
+  DroppedComponents,      ///< components lost because the label table was full
+  SmallRegions,           ///< components below the minimum area
+  TexturedRegions,        ///< components whose polygon needed too many lines (grass)
+  TruncatedContours,      ///< contours cut at the contour-point capacity
+  Candidates,             ///< candidates after the area/shape filters
+  VotedOut,               ///< candidates dropped by region voting (overlap > threshold)
+  DroppedRegions,         ///< candidates lost because the candidate table was full
+  // Geometry stage.
+  RoisProcessed,          ///< candidate boxes examined in depth
+  TooClose,               ///< ROIs whose mean depth is below the minimum: region only
+  PointsUsed,             ///< depth points that entered plane fitting
+  DroppedPoints,          ///< ROI points beyond the point capacity
+  PlanesFound,            ///< planes extracted (all ROIs)
+  PlaneCapacityReached,   ///< ROIs that hit the plane capacity
+  FrameGroundFallback,    ///< ROIs that used the frame's ground plane
+  NoGround,               ///< ROIs with no usable ground plane at all
+  Clusters,               ///< clusters examined as brick tops
+  DroppedClusters,        ///< clusters lost to the cluster capacity
+  RejectedHeight,         ///< clusters whose height above ground fits no brick level
+  RejectedArea,           ///< clusters whose outline does not fit the class's L x W
+  // Output.
+  DroppedDetections,      ///< detections beyond the output capacity
+  DroppedOutputRegions,   ///< unconfirmed regions beyond the output capacity
+  kCount
+};
+
+/// snake_case name used in the `stats` object, e.g. "dropped_regions".
+const char* counterName(Counter c);
+
+/// Per-stage wall time, milliseconds.
+enum class Stage : int { Color, Geometry, Total, kCount };
+const char* stageName(Stage s);
+
+/// A confirmed brick top.
+struct Detection {
+  int classId = -1;              ///< index into Config::classes
+  float centerM[3] = {0, 0, 0};  ///< top-face centre, depth camera frame, metres
+  float pixel[2] = {0, 0};       ///< centre projected into the colour image, pixels
+  float sizeM[2] = {0, 0};       ///< measured top-face length >= width, metres
+  float yawRad = 0;              ///< long axis angle in the ground plane, radians, (-pi/2, pi/2]
+  float heightM = 0;             ///< top face above ground, metres
+  float score = 0;               ///< 0..1, higher is more certain
+};
+
+/// A colour candidate that geometry did not confirm.
+struct Region {
+  int classId = -1;
+  int bbox[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1 in colour pixels, inclusive
+};
+
+/// Counters and timings of one frame (fixed arrays, no heap).
+struct FrameStats {
+  std::uint32_t counters[static_cast<int>(Counter::kCount)] = {};
+  double stageMs[static_cast<int>(Stage::kCount)] = {};
+
+  void reset() { *this = FrameStats{}; }
+  void add(Counter c, std::uint32_t n = 1) { counters[static_cast<int>(c)] += n; }
+  std::uint32_t get(Counter c) const { return counters[static_cast<int>(c)]; }
+};
+
+}  // namespace cuboid

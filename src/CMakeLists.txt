@@ -1,0 +1,30 @@
+# SPDX-License-Identifier: MIT
+# cuboid_core: the algorithms (core, colour, geometry, detector). Links only Eigen.
+add_library(cuboid_core STATIC)
+add_library(cuboid::core ALIAS cuboid_core)
+target_include_directories(cuboid_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(cuboid_core PUBLIC Eigen3::Eigen)
+# Lets the allocation guard switch Eigen's heap off at run time (Eigen/src/Core/util/Memory.h).
+target_compile_definitions(cuboid_core PUBLIC EIGEN_RUNTIME_NO_MALLOC EIGEN_MPL2_ONLY)
+cuboid_set_options(cuboid_core)
+
+add_subdirectory(core)
+add_subdirectory(color)
+add_subdirectory(geometry)
+add_subdirectory(detector)
+
+# cuboid_io: recording and detection formats, as pure byte-span parsers and writers.
+add_library(cuboid_io STATIC)
+add_library(cuboid::io ALIAS cuboid_io)
+target_link_libraries(cuboid_io PUBLIC cuboid_core)
+cuboid_set_options(cuboid_io)
+add_subdirectory(io)
+
+# cuboid_synth: the synthetic scene generator (images + truth in memory).
+add_library(cuboid_synth STATIC)
+add_library(cuboid::synth ALIAS cuboid_synth)
+target_link_libraries(cuboid_synth PUBLIC cuboid_core cuboid_io)
+cuboid_set_options(cuboid_synth)
+add_subdirectory(synth)

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// Names of the frame counters and stages as they appear in the JSON output.
+#include "cuboid/detection.h"
+
+namespace cuboid {
+
+const char* counterName(Counter c) {
+  switch (c) {
+    case Counter::ColorComponents: return "components";
+    case Counter::DroppedComponents: return "dropped_components";
+    case Counter::SmallRegions: return "small_regions";
+    case Counter::TexturedRegions: return "textured_regions";
+    case Counter::TruncatedContours: return "truncated_contours";
+    case Counter::Candidates: return "candidates";
+    case Counter::VotedOut: return "voted_out";
+    case Counter::DroppedRegions: return "dropped_regions";
+    case Counter::RoisProcessed: return "rois";
+    case Counter::TooClose: return "too_close";
+    case Counter::PointsUsed: return "points_used";
+    case Counter::DroppedPoints: return "dropped_points";
+    case Counter::PlanesFound: return "planes";
+    case Counter::PlaneCapacityReached: return "plane_capacity_reached";
+    case Counter::FrameGroundFallback: return "frame_ground_fallback";
+    case Counter::NoGround: return "no_ground";
+    case Counter::Clusters: return "clusters";
+    case Counter::DroppedClusters: return "dropped_clusters";
+    case Counter::RejectedHeight: return "rejected_height";
+    case Counter::RejectedArea: return "rejected_area";
+    case Counter::DroppedDetections: return "dropped_detections";
+    case Counter::DroppedOutputRegions: return "dropped_output_regions";
+    case Counter::kCount: break;
+  }
+  return "unknown";
+}
+
+const char* stageName(Stage s) {
+  switch (s) {
+    case Stage::Color: return "color";
+    case Stage::Geometry: return "geometry";
+    case Stage::Total: return "total";
+    case Stage::kCount: break;
+  }
+  return "unknown";
+}
+
+}  // namespace cuboid

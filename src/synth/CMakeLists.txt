@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: MIT
+# Sources of the synth module, added to cuboid_synth.
+target_sources(cuboid_synth PRIVATE placeholder.cpp)
