@@ -73,3 +73,19 @@ struct FrameStats {
 };
 
 }  // namespace cuboid
+
+#include "cuboid/span.h"
+
+namespace cuboid {
+
+/// Everything the detector reports for one frame. The spans point into the detector's own
+/// storage and stay valid until its next process() call.
+struct FrameResult {
+  std::uint32_t frame = 0;
+  double ms = 0;  ///< processing time of the frame
+  Span<const Detection> detections;
+  Span<const Region> regions;
+  FrameStats stats;
+};
+
+}  // namespace cuboid
