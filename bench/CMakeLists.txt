@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: MIT
+# Google Benchmark targets: one executable per bench/<name>_bench.cpp (CUBOID_BUILD_BENCH=ON).
+if(CUBOID_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+  foreach(_src ${_benches})
+    get_filename_component(_name ${_src} NAME_WE)
+    add_executable(${_name} ${_src})
+    target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${_name} PRIVATE cuboid_core cuboid_io cuboid_synth cuboid_drivers benchmark::benchmark)
+    target_compile_definitions(${_name} PRIVATE CUBOID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    cuboid_set_options(${_name})
+  endforeach()
+endif()
+if(CUBOID_BUILD_PEERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/CMakeLists.txt)
+  add_subdirectory(peers)
+endif()
