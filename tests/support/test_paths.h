@@ -22,3 +22,26 @@ std::string emulatorPrefix();
 std::string makeTempDir(const std::string& tag);
 
 }  // namespace cuboid::test
+
+#include <cstdlib>
+#include <gtest/gtest.h>
+
+namespace cuboid::test {
+/// True when missing real data must fail the test rather than skip it (CI=true or
+/// CUBOID_REQUIRE_REALDATA=1).
+inline bool realDataRequired() {
+  const char* ci = std::getenv("CI");
+  const char* req = std::getenv("CUBOID_REQUIRE_REALDATA");
+  return (ci != nullptr && std::string(ci) == "true") || (req != nullptr && std::string(req) == "1");
+}
+}  // namespace cuboid::test
+
+/// Declares `std::string var` = the realdata directory, or ends the test: a skip saying
+/// plainly that the data is absent and where it was looked for, or a failure in CI.
+#define CUBOID_REALDATA_DIR_OR_SKIP(var)                                                           \
+  const std::string var = ::cuboid::test::realDataDir();                                           \
+  if (var.empty()) {                                                                               \
+    if (::cuboid::test::realDataRequired())                                                        \
+      FAIL() << "realdata not found at " << ::cuboid::test::sharedDir() << "/realdata (required)"; \
+    GTEST_SKIP() << "realdata not found at " << ::cuboid::test::sharedDir() << "/realdata";        \
+  }
