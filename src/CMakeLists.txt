@@ -28,3 +28,9 @@ add_library(cuboid::synth ALIAS cuboid_synth)
 target_link_libraries(cuboid_synth PUBLIC cuboid_core cuboid_io)
 cuboid_set_options(cuboid_synth)
 add_subdirectory(synth)
+
+# cuboid_eval: scoring detections against truth (RECORDING.md "Scoring").
+add_library(cuboid_eval STATIC eval/scoring.cpp)
+add_library(cuboid::eval ALIAS cuboid_eval)
+target_link_libraries(cuboid_eval PUBLIC cuboid_io)
+cuboid_set_options(cuboid_eval)
