@@ -34,3 +34,9 @@ add_library(cuboid_eval STATIC eval/scoring.cpp)
 add_library(cuboid::eval ALIAS cuboid_eval)
 target_link_libraries(cuboid_eval PUBLIC cuboid_io)
 cuboid_set_options(cuboid_eval)
+
+# cuboid_overlay: annotated PNG overlays of detections (for people, not for the loop).
+add_library(cuboid_overlay STATIC overlay/draw.cpp overlay/overlay.cpp overlay/png.cpp)
+add_library(cuboid::overlay ALIAS cuboid_overlay)
+target_link_libraries(cuboid_overlay PUBLIC cuboid_core)
+cuboid_set_options(cuboid_overlay)

@@ -54,6 +54,7 @@ struct Detection {
   float yawRad = 0;              ///< long axis angle in the ground plane, radians, (-pi/2, pi/2]
   float heightM = 0;             ///< top face above ground, metres
   float score = 0;               ///< 0..1, higher is more certain
+  float cornersPx[4][2] = {};    ///< top-face rectangle corners projected into the colour image
 };
 
 /// A colour candidate that geometry did not confirm.
