@@ -33,6 +33,8 @@ enum class Counter : int {
   RejectedHeight,         ///< clusters whose height above ground fits no brick level
   RejectedArea,           ///< clusters whose outline does not fit the class's L x W
   // Output.
+  BadFrameSize,           ///< frames whose images do not have the calibration's sizes
+  DuplicateDetections,    ///< detections merged because two candidates confirmed one top
   DroppedDetections,      ///< detections beyond the output capacity
   DroppedOutputRegions,   ///< unconfirmed regions beyond the output capacity
   kCount

@@ -26,6 +26,8 @@ const char* counterName(Counter c) {
     case Counter::DroppedClusters: return "dropped_clusters";
     case Counter::RejectedHeight: return "rejected_height";
     case Counter::RejectedArea: return "rejected_area";
+    case Counter::BadFrameSize: return "bad_frame_size";
+    case Counter::DuplicateDetections: return "duplicate_detections";
     case Counter::DroppedDetections: return "dropped_detections";
     case Counter::DroppedOutputRegions: return "dropped_output_regions";
     case Counter::kCount: break;
