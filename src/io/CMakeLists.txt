@@ -1,3 +1,8 @@
 # SPDX-License-Identifier: MIT
 # Sources of the io module, added to cuboid_io.
-target_sources(cuboid_io PRIVATE placeholder.cpp)
+target_sources(cuboid_io PRIVATE
+  json.cpp
+  netpbm.cpp
+  camera_json.cpp
+  truth_jsonl.cpp
+)
