@@ -5,4 +5,5 @@ target_sources(cuboid_io PRIVATE
   netpbm.cpp
   camera_json.cpp
   truth_jsonl.cpp
+  detection_jsonl.cpp
 )
