@@ -1,2 +1,5 @@
 # SPDX-License-Identifier: MIT
-# Tests of the color module (none yet).
+# Tests of the color module: HSV, labelling, components, contours, voting, the whole stage.
+cuboid_add_test(NAME color_tests
+  SRCS color_stage_test.cpp
+  LIBS cuboid_core)

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// ClassTable: box bit tables, the exact-by-construction cell tables, image labelling.
+#include "color/class_table.h"
+
+#include <cstring>
+
+namespace cuboid {
+
+Status ClassTable::configure(const std::vector<BrickClass>& classes) {
+  if (classes.empty()) return Status::error(Errc::InvalidArgument, "classes: at least one brick class is needed");
+  if (classes.size() > 254) return Status::error(Errc::InvalidArgument, "classes: %zu classes, at most 254", classes.size());
+  std::memset(hueBits_, 0, sizeof hueBits_);
+  std::memset(satBits_, 0, sizeof satBits_);
+  std::memset(valBits_, 0, sizeof valBits_);
+  std::memset(boxLabel_, 0, sizeof boxLabel_);
+
+  // Step 1: one bit per box, boxes numbered class by class in configuration order. A pixel's
+  // boxes are hue & sat & val bits; the lowest set bit is the first box of the first class
+  // in configuration order, which is the documented overlap rule.
+  int box = 0;
+  for (std::size_t k = 0; k < classes.size(); ++k) {
+    for (std::size_t b = 0; b < classes[k].hsv.size(); ++b) {
+      const HsvBox& h = classes[k].hsv[b];
+      if (box >= kMaxBoxes)
+        return Status::error(Errc::Unsupported, "classes: more than %d HSV boxes in total (classes[%zu] (%s).hsv[%zu])",
+                             kMaxBoxes, k, classes[k].name.c_str(), b);
+      if (h.hMin < 0 || h.hMin > 180 || h.hMax < 0 || h.hMax > 180 || h.sMin < 0 || h.sMax > 255 || h.sMin > h.sMax ||
+          h.vMin < 0 || h.vMax > 255 || h.vMin > h.vMax)
+        return Status::error(Errc::OutOfRange,
+                             "classes[%zu] (%s).hsv[%zu]: need 0<=h<=180, 0<=sMin<=sMax<=255, 0<=vMin<=vMax<=255", k,
+                             classes[k].name.c_str(), b);
+      const std::uint64_t bit = std::uint64_t{1} << box;
+      // Hue wraps when hMin > hMax (red: 170..180 and 0..8). Hue 180 is the same angle as 0.
+      for (int hue = 0; hue < 180; ++hue) {
+        const bool in = h.hMin <= h.hMax ? (hue >= h.hMin && hue <= h.hMax) || (hue == 0 && h.hMax == 180)
+                                         : (hue >= h.hMin || hue <= h.hMax);
+        if (in) hueBits_[hue] |= bit;
+      }
+      for (int s = h.sMin; s <= h.sMax; ++s) satBits_[s] |= bit;
+      for (int v = h.vMin; v <= h.vMax; ++v) valBits_[v] |= bit;
+      boxLabel_[box] = static_cast<std::uint8_t>(k + 1);
+      ++box;
+    }
+  }
+  classCount_ = static_cast<int>(classes.size());
+
+  // Step 2: cell tables. A cell keeps a label only when all 512 colours in it agree, so the
+  // fast path can never disagree with the exact test; the scan stops at the first
+  // disagreement, so mixed cells cost little.
+  for (int i = 0; i < 32768; ++i) {
+    const int a0 = (i >> 10) << 3, b0 = ((i >> 5) & 31) << 3, c0 = (i & 31) << 3;
+    for (int pass = 0; pass < 2; ++pass) {
+      const bool yuv = pass == 1;
+      const std::uint8_t first = yuv ? classifyYuv(a0, b0, c0) : classifyRgb(a0, b0, c0);
+      bool uniform = true;
+      for (int da = 0; da < 8 && uniform; ++da) {
+        for (int db = 0; db < 8 && uniform; ++db) {
+          for (int dc = 0; dc < 8; ++dc) {
+            const std::uint8_t c =
+                yuv ? classifyYuv(a0 + da, b0 + db, c0 + dc) : classifyRgb(a0 + da, b0 + db, c0 + dc);
+            if (c != first) {
+              uniform = false;
+              break;
+            }
+          }
+        }
+      }
+      (yuv ? yuvCells_ : rgbCells_)[i] = uniform ? first : kMixed;
+    }
+  }
+  return Status::ok();
+}
+
+void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
+  if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
+  const int w = rgb.width;
+  for (int y = 0; y < rgb.height; ++y) {
+    const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
+    std::uint8_t* out = labels.row(y);
+    // One table read a pixel; the exact fallback is taken only on box boundaries.
+    for (int x = 0; x < w; ++x, in += 3) {
+      const std::uint8_t c = rgbCells_[cellIndex(in[0], in[1], in[2])];
+      out[x] = c != kMixed ? c : classifyRgb(in[0], in[1], in[2]);
+    }
+  }
+}
+
+bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
+                                const ImageView<std::uint8_t>& labels) const {
+  if (yuyv.empty() || labels.empty() || yuyv.width != labels.width || yuyv.height != labels.height ||
+      (yuyv.width & 1) != 0)
+    return false;
+  for (int y = 0; y < yuyv.height; ++y) {
+    const std::uint8_t* in = yuyv.row(y);
+    std::uint8_t* out = labels.row(y);
+    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2).
+    for (int x = 0; x < yuyv.width; x += 2, in += 4) {
+      out[x] = labelYuv(in[0], in[1], in[3]);
+      out[x + 1] = labelYuv(in[2], in[1], in[3]);
+    }
+  }
+  return true;
+}
+
+double ClassTable::mixedCellFraction() const {
+  int mixed = 0;
+  for (std::uint8_t c : rgbCells_) mixed += c == kMixed ? 1 : 0;
+  return mixed / 32768.0;
+}
+
+}  // namespace cuboid

@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: MIT
+// ColorStage: the colour half of the detector, one fixed-memory pass per frame.
+#include "color/color_stage.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstring>
+
+namespace cuboid {
+
+Status ColorStage::configure(const Config& config, int width, int height) {
+  if (width <= 0 || height <= 0)
+    return Status::error(Errc::InvalidArgument, "color: image size %dx%d must be positive", width, height);
+  const ColorParams& p = config.color;
+  if (p.minAreaPx < 1) return Status::error(Errc::OutOfRange, "color.minAreaPx = %d must be >= 1", p.minAreaPx);
+  if (!(p.polygonEpsilonPx > 0))
+    return Status::error(Errc::OutOfRange, "color.polygonEpsilonPx = %g must be > 0",
+                         static_cast<double>(p.polygonEpsilonPx));
+  if (p.maxPolygonVertices < 3)
+    return Status::error(Errc::OutOfRange, "color.maxPolygonVertices = %d must be >= 3", p.maxPolygonVertices);
+  if (!(p.voteMaxOverlap >= 0 && p.voteMaxOverlap <= 1))
+    return Status::error(Errc::OutOfRange, "color.voteMaxOverlap = %g must be in [0, 1]",
+                         static_cast<double>(p.voteMaxOverlap));
+  if (!(p.roiEnlarge >= 0 && p.roiEnlarge <= 4) || p.roiMarginPx < 0)
+    return Status::error(Errc::OutOfRange, "color.roiEnlarge must be in [0, 4] and color.roiMarginPx >= 0");
+  const Capacities& cap = config.capacities;
+  if (cap.maxContourPoints < 8)
+    return Status::error(Errc::OutOfRange, "capacities.maxContourPoints = %d must be >= 8", cap.maxContourPoints);
+  if (cap.maxCandidates < 1)
+    return Status::error(Errc::OutOfRange, "capacities.maxCandidates = %d must be >= 1", cap.maxCandidates);
+  CUBOID_TRY(table_.configure(config.classes));
+  CUBOID_TRY(labeler_.configure(width, height, cap.maxComponents));
+  params_ = p;
+  width_ = width;
+  height_ = height;
+  classMap_.allocate(width, height);
+  const std::size_t contourCap = static_cast<std::size_t>(cap.maxContourPoints);
+  contour_.init(contourCap);
+  keep_.init(contourCap);
+  stack_.init(4 * contourCap);
+  rowMin_.init(static_cast<std::size_t>(height));
+  rowMax_.init(static_cast<std::size_t>(height));
+  hull_.init(4 * (static_cast<std::size_t>(height) + 1) + 1);
+  filtered_.init(static_cast<std::size_t>(cap.maxComponents));
+  order_.init(static_cast<std::size_t>(cap.maxComponents));
+  kept_.init(static_cast<std::size_t>(cap.maxCandidates));
+  rowCover_.init(static_cast<std::size_t>(width));
+  return Status::ok();
+}
+
+bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& stats) {
+  // Step 3a: the outer contour. A contour longer than the capacity cannot be a brick's
+  // outline at any sensible capacity (a convex blob's 8-connected contour is shorter than
+  // 2 (w + h)); it is counted and the region dropped rather than judged on a fragment.
+  const ContourTrace trace = traceOuterContour(labeler_.componentMap(), c.id, c.startX, c.startY,
+                                               Span<PointI>(contour_.data(), contour_.capacity()));
+  if (trace.truncated) {
+    stats.add(Counter::TruncatedContours);
+    return false;
+  }
+  const Span<const PointI> contour(contour_.data(), static_cast<std::size_t>(trace.count));
+  // Step 3b: Douglas-Peucker; a ragged outline needs many lines: texture, not a brick.
+  const int vertices = simplifyClosedContourCount(contour, params_.polygonEpsilonPx,
+                                                  Span<std::uint8_t>(keep_.data(), keep_.capacity()),
+                                                  Span<std::int32_t>(stack_.data(), stack_.capacity()));
+  if (vertices > params_.maxPolygonVertices) {
+    stats.add(Counter::TexturedRegions);
+    return false;
+  }
+  // Step 3c: per-row extents from the contour (every row's outermost pixels touch the
+  // outer background, so the outer contour visits them), then hull + calipers.
+  const int y0 = c.bbox[1], rows = c.bbox[3] - c.bbox[1] + 1;
+  for (int i = 0; i < rows; ++i) {
+    rowMin_[static_cast<std::size_t>(i)] = INT_MAX;
+    rowMax_[static_cast<std::size_t>(i)] = INT_MIN;
+  }
+  for (const PointI& q : contour) {
+    const std::size_t r = static_cast<std::size_t>(q.y - y0);
+    if (q.x < rowMin_[r]) rowMin_[r] = q.x;
+    if (q.x > rowMax_[r]) rowMax_[r] = q.x;
+  }
+  const std::size_t rowCount = static_cast<std::size_t>(rows);
+  out = Candidate{};
+  out.classId = c.classId;
+  out.componentId = c.id;
+  out.areaPx = c.areaPx;
+  for (int k = 0; k < 4; ++k) out.bbox[k] = c.bbox[k];
+  out.centroid[0] = c.centroidX();
+  out.centroid[1] = c.centroidY();
+  out.rect = minAreaRectOfRows(y0, Span<const std::int32_t>(rowMin_.data(), rowCount),
+                               Span<const std::int32_t>(rowMax_.data(), rowCount),
+                               Span<PointI>(hull_.data(), hull_.capacity()));
+  out.momentAngleRad = c.orientationRad();
+  out.polygonVertices = vertices;
+  // Step 3d: the enlarged box handed to the depth stage.
+  const int w = c.bbox[2] - c.bbox[0] + 1, h = c.bbox[3] - c.bbox[1] + 1;
+  const int gx = std::max(params_.roiMarginPx, static_cast<int>(std::ceil(params_.roiEnlarge * static_cast<float>(w))));
+  const int gy = std::max(params_.roiMarginPx, static_cast<int>(std::ceil(params_.roiEnlarge * static_cast<float>(h))));
+  out.roi[0] = std::max(0, c.bbox[0] - gx);
+  out.roi[1] = std::max(0, c.bbox[1] - gy);
+  out.roi[2] = std::min(width_ - 1, c.bbox[2] + gx);
+  out.roi[3] = std::min(height_ - 1, c.bbox[3] + gy);
+  return true;
+}
+
+namespace {
+
+// Columns [lo, hi] of row y whose pixel centres lie inside the convex quad (xs, ys);
+// false when the row misses it.
+bool quadRowSpan(const float xs[4], const float ys[4], int y, int& lo, int& hi) {
+  const double yy = y;
+  double mn = 1e30, mx = -1e30;
+  for (int i = 0; i < 4; ++i) {
+    const int j = (i + 1) & 3;
+    const double ya = ys[i], yb = ys[j], xa = xs[i], xb = xs[j];
+    if ((yy < ya && yy < yb) || (yy > ya && yy > yb)) continue;
+    if (ya == yb) {
+      mn = std::min(mn, std::min(xa, xb));
+      mx = std::max(mx, std::max(xa, xb));
+      continue;
+    }
+    const double x = xa + (yy - ya) / (yb - ya) * (xb - xa);
+    mn = std::min(mn, x);
+    mx = std::max(mx, x);
+  }
+  if (mn > mx) return false;
+  lo = static_cast<int>(std::ceil(mn));
+  hi = static_cast<int>(std::floor(mx));
+  return lo <= hi;
+}
+
+}  // namespace
+
+int ColorStage::coveredPixels(const Candidate& c) {
+  // Step 4a: count c's own pixels that fall in the union of the kept candidates' vote
+  // regions (see the class comment), row by row with a one-row coverage mask.
+  const ImageView<const std::int32_t> map = labeler_.componentMap();
+  std::uint8_t* cover = rowCover_.data();
+  int covered = 0;
+  for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
+    bool any = false;
+    for (const Candidate& k : kept_) {
+      int lo = 0, hi = -1;
+      if (k.classId == c.classId) {
+        if (y < k.roi[1] || y > k.roi[3]) continue;
+        lo = k.roi[0];
+        hi = k.roi[2];
+      } else {
+        if (y < k.bbox[1] || y > k.bbox[3]) continue;
+        float xs[4], ys[4];
+        k.rect.corners(xs, ys);
+        if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
+      }
+      lo = std::max(lo, c.bbox[0]);
+      hi = std::min(hi, c.bbox[2]);
+      if (lo > hi) continue;
+      if (!any) {
+        std::memset(cover + c.bbox[0], 0, static_cast<std::size_t>(c.bbox[2] - c.bbox[0] + 1));
+        any = true;
+      }
+      std::memset(cover + lo, 1, static_cast<std::size_t>(hi - lo + 1));
+    }
+    if (!any) continue;
+    const std::int32_t* ids = map.row(y);
+    for (int x = c.bbox[0]; x <= c.bbox[2]; ++x) covered += (ids[x] == c.componentId) & cover[x];
+  }
+  return covered;
+}
+
+Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats) {
+  kept_.clear();
+  filtered_.clear();
+  order_.clear();
+  if (width_ == 0) return kept_.span();
+
+  // Step 1: class labels, one table read a pixel (RGB recordings or the camera's YUYV).
+  bool ok = false;
+  if (frame.colorFormat == ColorFormat::Rgb8) {
+    ok = !frame.rgb.empty() && frame.rgb.width == width_ && frame.rgb.height == height_;
+    if (ok) table_.labelImage(frame.rgb, classMap_.view());
+  } else {
+    ok = table_.labelYuyvImage(frame.yuyv, classMap_.view());
+  }
+  if (!ok) {
+    for (int y = 0; y < height_; ++y) std::memset(classMap_.row(y), 0, static_cast<std::size_t>(width_));
+  }
+
+  // Step 2: connected components of all classes at once; small regions get no id.
+  const ComponentLabeler::Counts counts = labeler_.label(classMap_.view().asConst(), params_.minAreaPx);
+  stats.add(Counter::ColorComponents, static_cast<std::uint32_t>(counts.found));
+  stats.add(Counter::SmallRegions, static_cast<std::uint32_t>(counts.small));
+  stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));
+
+  // Step 3: contour, polygon and rectangle of each region (filtered_ has room for every id).
+  for (const ComponentStats& c : labeler_.components()) {
+    Candidate* cand = filtered_.emplace();
+    if (cand == nullptr) break;
+    if (!describe(c, *cand, stats)) filtered_.popBack();
+  }
+  stats.add(Counter::Candidates, static_cast<std::uint32_t>(filtered_.size()));
+
+  // Step 4: region voting, largest first; ties by component id keep the order total, so the
+  // result never depends on the sort's internals.
+  for (std::size_t i = 0; i < filtered_.size(); ++i) order_.push(static_cast<std::int32_t>(i));
+  std::sort(order_.begin(), order_.end(), [this](std::int32_t a, std::int32_t b) {
+    const Candidate& ca = filtered_[static_cast<std::size_t>(a)];
+    const Candidate& cb = filtered_[static_cast<std::size_t>(b)];
+    return ca.areaPx != cb.areaPx ? ca.areaPx > cb.areaPx : ca.componentId < cb.componentId;
+  });
+  for (const std::int32_t i : order_) {
+    const Candidate& c = filtered_[static_cast<std::size_t>(i)];
+    const int covered = kept_.empty() ? 0 : coveredPixels(c);
+    if (static_cast<double>(covered) > static_cast<double>(params_.voteMaxOverlap) * c.areaPx) {
+      stats.add(Counter::VotedOut);
+      continue;
+    }
+    // Step 5: the candidate table; when full the smaller remainder is counted and dropped.
+    if (!kept_.push(c)) stats.add(Counter::DroppedRegions);
+  }
+  return kept_.span();
+}
+
+}  // namespace cuboid

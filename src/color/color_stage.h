@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+// ColorStage: colour image -> brick-coloured candidate regions (labels, components, contours, voting).
+#pragma once
+
+#include <cstdint>
+
+#include "color/class_table.h"
+#include "color/components.h"
+#include "color/contour.h"
+#include "core/fixed_vector.h"
+#include "cuboid/config.h"
+#include "cuboid/detection.h"
+#include "cuboid/frame.h"
+#include "cuboid/image_view.h"
+#include "cuboid/span.h"
+#include "cuboid/status.h"
+
+namespace cuboid {
+
+/// One colour region that passed the area and shape filters and region voting.
+/// Coordinates are colour-image pixels (x right, y down), pixel centres at integers.
+struct Candidate {
+  int classId = -1;      ///< index into Config::classes
+  int componentId = -1;  ///< id in ColorStage::componentMap() of this frame
+  int areaPx = 0;        ///< pixels of the region
+  int bbox[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1, inclusive
+  float centroid[2] = {0, 0};  ///< mean pixel position
+  RotatedRect rect;            ///< minimum-area rectangle of the region's pixel squares
+  float momentAngleRad = 0;    ///< major axis from second moments, (-pi/2, pi/2]
+  int roi[4] = {0, 0, 0, 0};   ///< bbox grown by max(roiMarginPx, roiEnlarge x side) a side, clipped
+  int polygonVertices = 0;     ///< vertices of the Douglas-Peucker polygon of the outer contour
+};
+
+/// The colour stage. configure() sizes all memory; process() then never allocates.
+///
+/// Pipeline of process() (numbered as in color_stage.cpp):
+///  1. label every pixel with its class (ClassTable: exact HSV boxes, one table read a pixel);
+///  2. 8-connected components per class (ComponentLabeler), regions < minAreaPx dropped;
+///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
+///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
+///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
+///     pixels are covered by the vote regions of candidates kept before it, where
+///       - a kept candidate of the SAME class covers its enlarged box (roi): fragments of one
+///         brick (the differently painted magnet plate, highlights) would only send the same
+///         depth ROI twice (the thesis rule: the regions that vote are the enlarged boxes);
+///       - a kept candidate of ANOTHER class covers its tight rotated rectangle only, so a
+///         brick of another colour lying beside it keeps its pixels, while a fragment of
+///         another class inside it (hue-boundary pixels, a plate of another hue) is voted out.
+///  5. up to maxCandidates kept candidates, largest first.
+class ColorStage {
+public:
+  /// Sizes all memory for width x height colour frames. Errors: InvalidArgument /
+  /// OutOfRange / Unsupported from the configuration (message names the field).
+  Status configure(const Config& config, int width, int height);
+
+  /// One frame, RGB or YUYV (Frame::colorFormat). Returns candidates after the area/shape
+  /// filters and voting, largest first (ties: lower componentId). The span stays valid until
+  /// the next call. No heap. A colour image of another size (or an odd-width YUYV one)
+  /// gives no candidates and empty maps. Counters: ColorComponents, DroppedComponents,
+  /// SmallRegions, TexturedRegions, TruncatedContours, Candidates, VotedOut, DroppedRegions.
+  Span<const Candidate> process(const Frame& frame, FrameStats& stats);
+
+  /// Last frame: class index + 1 per pixel, 0 for none.
+  ImageView<const std::uint8_t> classMap() const { return classMap_.view(); }
+  /// Last frame: component id per pixel (Candidate::componentId), -1 for none, a small
+  /// region, or one beyond capacities.maxComponents.
+  ImageView<const std::int32_t> componentMap() const { return labeler_.componentMap(); }
+  /// Statistics of the last frame's components (by component id).
+  Span<const ComponentStats> components() const { return labeler_.components(); }
+  const ClassTable& classTable() const { return table_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+private:
+  bool describe(const ComponentStats& c, Candidate& out, FrameStats& stats);
+  int coveredPixels(const Candidate& c) ;
+
+  ColorParams params_;
+  int width_ = 0, height_ = 0;
+  ClassTable table_;
+  Image<std::uint8_t> classMap_;
+  ComponentLabeler labeler_;
+  FixedVector<PointI> contour_;
+  FixedVector<std::uint8_t> keep_;
+  FixedVector<std::int32_t> stack_;
+  FixedVector<std::int32_t> rowMin_, rowMax_;
+  FixedVector<PointI> hull_;
+  FixedVector<Candidate> filtered_;
+  FixedVector<std::int32_t> order_;
+  FixedVector<Candidate> kept_;
+  FixedVector<std::uint8_t> rowCover_;
+};
+
+}  // namespace cuboid

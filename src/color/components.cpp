@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+// ComponentLabeler: runs, union-find (parent/size interleaved), stats, component map.
+#include "color/components.h"
+
+#include <cstring>
+
+#include "color/det_math.h"
+
+namespace cuboid {
+
+void ComponentStats::centralMoments(double& mu20, double& mu02, double& mu11) const {
+  const double n = areaPx;
+  const double mx = static_cast<double>(sumX) / n, my = static_cast<double>(sumY) / n;
+  mu20 = static_cast<double>(sumXX) / n - mx * mx;
+  mu02 = static_cast<double>(sumYY) / n - my * my;
+  mu11 = static_cast<double>(sumXY) / n - mx * my;
+}
+
+float ComponentStats::orientationRad() const {
+  double mu20 = 0, mu02 = 0, mu11 = 0;
+  centralMoments(mu20, mu02, mu11);
+  constexpr double kHalfPi = 1.57079632679489661923;
+  double a = 0.5 * detail::atan2Det(2.0 * mu11, mu20 - mu02);
+  if (a <= -kHalfPi) a += 2 * kHalfPi;
+  return static_cast<float>(a);
+}
+
+Status ComponentLabeler::configure(int width, int height, int maxComponents) {
+  if (width <= 0 || height <= 0)
+    return Status::error(Errc::InvalidArgument, "components: image size %dx%d must be positive", width, height);
+  if (width > 32767 || height > 32767 || static_cast<long long>(width) * height > (1LL << 27))
+    return Status::error(Errc::OutOfRange, "components: image size %dx%d is too large (side <= 32767, <= 2^27 px)",
+                         width, height);
+  if (maxComponents <= 0)
+    return Status::error(Errc::InvalidArgument, "capacities.maxComponents = %d must be positive", maxComponents);
+  width_ = width;
+  height_ = height;
+  maxComponents_ = maxComponents;
+  const std::size_t maxRuns = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  runs_.reset(new Run[maxRuns]());
+  uf_.reset(new UfNode[maxRuns]());
+  runComp_.reset(new std::int32_t[maxRuns]());
+  rowStart_.reset(new std::int32_t[static_cast<std::size_t>(height) + 1]());
+  stats_.reset(new ComponentStats[static_cast<std::size_t>(maxComponents)]());
+  statCount_ = 0;
+  map_.allocate(width, height);
+  return Status::ok();
+}
+
+std::int32_t ComponentLabeler::find(std::int32_t i) {
+  // Path halving: every visited node skips to its grandparent; iterative, no recursion.
+  while (uf_[i].parent != i) {
+    uf_[i].parent = uf_[uf_[i].parent].parent;
+    i = uf_[i].parent;
+  }
+  return i;
+}
+
+void ComponentLabeler::unite(std::int32_t a, std::int32_t b) {
+  a = find(a);
+  b = find(b);
+  if (a == b) return;
+  // The smaller index becomes the root: roots then precede their members, so pass 2 can
+  // resolve every run in one forward sweep, and the result does not depend on merge order.
+  if (b < a) {
+    const std::int32_t t = a;
+    a = b;
+    b = t;
+  }
+  uf_[b].parent = a;
+  uf_[a].size += uf_[b].size;
+}
+
+ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint8_t>& classMap, int minAreaPx) {
+  Counts counts;
+  statCount_ = 0;
+  if (classMap.empty() || classMap.width != width_ || classMap.height != height_ || !runs_) return counts;
+  const int w = width_;
+
+  // Pass 1: runs of equal non-zero labels, row by row, each united with the runs of the row
+  // above that touch it 8-connectedly (column ranges within one pixel) and share its class.
+  std::int32_t n = 0;
+  for (int y = 0; y < height_; ++y) {
+    rowStart_[y] = n;
+    const std::uint8_t* row = classMap.row(y);
+    int x = 0;
+    while (x < w) {
+      // Background is most of a frame: skip it eight bytes at a time.
+      while (x + 8 <= w) {
+        std::uint64_t word;
+        std::memcpy(&word, row + x, 8);
+        if (word != 0) break;
+        x += 8;
+      }
+      while (x < w && row[x] == 0) ++x;
+      if (x >= w) break;
+      const std::uint8_t c = row[x];
+      const int x0 = x;
+      while (x < w && row[x] == c) ++x;
+      runs_[n] = Run{static_cast<std::uint16_t>(x0), static_cast<std::uint16_t>(x - 1), c};
+      uf_[n] = UfNode{n, x - x0};
+      ++n;
+    }
+    if (y == 0) continue;
+    // Merge with the previous row: both run lists are sorted by column.
+    std::int32_t p = rowStart_[y - 1];
+    const std::int32_t pEnd = rowStart_[y];
+    for (std::int32_t r = rowStart_[y]; r < n; ++r) {
+      const int cx0 = runs_[r].x0, cx1 = runs_[r].x1;
+      while (p < pEnd && runs_[p].x1 + 1 < cx0) ++p;
+      for (std::int32_t q = p; q < pEnd && runs_[q].x0 <= cx1 + 1; ++q) {
+        if (runs_[q].cls == runs_[r].cls) unite(q, r);
+      }
+    }
+  }
+  rowStart_[height_] = n;
+
+  // Pass 2a: number the roots in index order (= raster order of each region's first pixel).
+  // A root's pixel count decides small/kept before any id is spent on it.
+  for (std::int32_t i = 0; i < n; ++i) {
+    const std::int32_t parent = uf_[i].parent;
+    if (parent != i) {
+      // parent < i was already resolved to its root (roots precede members).
+      const std::int32_t root = uf_[parent].parent;
+      uf_[i].parent = root;
+      runComp_[i] = runComp_[root];
+      continue;
+    }
+    ++counts.found;
+    if (uf_[i].size < minAreaPx) {
+      ++counts.small;
+      runComp_[i] = -1;
+    } else if (statCount_ >= maxComponents_) {
+      ++counts.dropped;
+      runComp_[i] = -1;
+    } else {
+      ComponentStats& s = stats_[statCount_];
+      s = ComponentStats{};
+      s.id = statCount_;
+      s.classId = runs_[i].cls - 1;
+      s.startX = runs_[i].x0;
+      s.bbox[0] = w;
+      s.bbox[1] = height_;
+      s.bbox[2] = -1;
+      s.bbox[3] = -1;
+      runComp_[i] = statCount_++;
+    }
+  }
+
+  // Pass 2b: statistics from closed-form run sums, and the component map, one write a pixel.
+  for (int y = 0; y < height_; ++y) {
+    std::int32_t* out = map_.row(y);
+    int x = 0;
+    for (std::int32_t r = rowStart_[y]; r < rowStart_[y + 1]; ++r) {
+      const Run run = runs_[r];
+      const std::int32_t id = runComp_[r];
+      for (; x < run.x0; ++x) out[x] = -1;
+      for (; x <= run.x1; ++x) out[x] = id;
+      if (id < 0) continue;
+      ComponentStats& s = stats_[id];
+      const std::int64_t a = run.x0, b = run.x1, len = b - a + 1, yy = y;
+      const std::int64_t sx = (a + b) * len / 2;
+      // sum of k^2 for k = a..b via k(k+1)(2k+1)/6 differences
+      const std::int64_t sxx = b * (b + 1) * (2 * b + 1) / 6 - (a - 1) * a * (2 * a - 1) / 6;
+      if (s.areaPx == 0) s.startY = y;
+      s.areaPx += static_cast<int>(len);
+      s.sumX += sx;
+      s.sumY += yy * len;
+      s.sumXX += sxx;
+      s.sumYY += yy * yy * len;
+      s.sumXY += yy * sx;
+      if (run.x0 < s.bbox[0]) s.bbox[0] = run.x0;
+      if (run.x1 > s.bbox[2]) s.bbox[2] = run.x1;
+      if (y < s.bbox[1]) s.bbox[1] = y;
+      s.bbox[3] = y;
+    }
+    for (; x < w; ++x) out[x] = -1;
+  }
+  return counts;
+}
+
+}  // namespace cuboid

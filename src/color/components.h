@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+// Connected components of a class map: 8-connected, run-based union-find, per-region stats.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "cuboid/image_view.h"
+#include "cuboid/span.h"
+#include "cuboid/status.h"
+
+namespace cuboid {
+
+/// Statistics of one connected region. Coordinates are colour pixels, (x, y) = (column,
+/// row), a pixel's centre at integer coordinates.
+struct ComponentStats {
+  int id = -1;        ///< index in ComponentLabeler::components() (ids in raster order of startX/startY)
+  int classId = -1;   ///< 0-based class (class map label - 1)
+  int areaPx = 0;     ///< pixel count
+  int bbox[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1, inclusive
+  int startX = 0, startY = 0;  ///< first pixel in raster order (top row, left-most): contour start
+  std::int64_t sumX = 0, sumY = 0;                ///< sum of x, of y (exact)
+  std::int64_t sumXX = 0, sumYY = 0, sumXY = 0;   ///< raw second moments (exact)
+
+  float centroidX() const { return static_cast<float>(static_cast<double>(sumX) / areaPx); }
+  float centroidY() const { return static_cast<float>(static_cast<double>(sumY) / areaPx); }
+  /// Central second moments divided by the area (px^2): mu20 = var(x), mu02 = var(y), mu11.
+  void centralMoments(double& mu20, double& mu02, double& mu11) const;
+  /// Angle of the major axis from the moments, radians in (-pi/2, pi/2], image frame
+  /// (x right, y down: a positive angle turns from +x towards +y). 0 for a round region.
+  float orientationRad() const;
+};
+
+/// Labels the connected regions of a class map (0 = no class, k = class k-1), 8-connected,
+/// two different classes never joining. Two passes over horizontal runs: pass 1 links each
+/// run to the touching runs of the row above with a union-find whose nodes interleave parent
+/// and size (the size is the region's pixel count); pass 2 numbers the roots and paints the
+/// component map. No recursion, no heap after configure().
+///
+/// Memory: configure() sizes the run table for the worst case (every pixel its own run,
+/// width * height runs, 17 bytes each), so runs can never overflow; the only capacity of the
+/// frame loop is maxComponents, the number of regions that get an id and statistics.
+class ComponentLabeler {
+public:
+  /// What one label() call found.
+  struct Counts {
+    int found = 0;    ///< connected regions (all sizes, all classes)
+    int small = 0;    ///< regions below minAreaPx: no id, -1 in the map
+    int dropped = 0;  ///< regions at or above minAreaPx that did not fit maxComponents
+  };
+
+  /// Sizes all memory. Errors: InvalidArgument for a non-positive size or maxComponents,
+  /// OutOfRange for a side over 32767 or more than 2^27 pixels.
+  Status configure(int width, int height, int maxComponents);
+
+  /// Labels `classMap` (configured size, else nothing happens and Counts are zero). Regions
+  /// of fewer than minAreaPx pixels and regions beyond maxComponents (in raster order) get
+  /// no id. Deterministic: ids follow the raster order of each region's first pixel.
+  Counts label(const ImageView<const std::uint8_t>& classMap, int minAreaPx);
+
+  /// Regions with an id, by id. Valid until the next label().
+  Span<const ComponentStats> components() const { return Span<const ComponentStats>(stats_.get(), statCount_); }
+  /// Per pixel: the region id, or -1 (no class, small or dropped region).
+  ImageView<const std::int32_t> componentMap() const { return map_.view(); }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+private:
+  struct UfNode {
+    std::int32_t parent;  ///< parent run; a root is its own parent and has the smallest index of its set
+    std::int32_t size;    ///< pixels of the set (meaningful at the root)
+  };
+  struct Run {
+    std::uint16_t x0, x1;  ///< inclusive columns
+    std::uint8_t cls;      ///< class map label
+  };
+
+  std::int32_t find(std::int32_t i);
+  void unite(std::int32_t a, std::int32_t b);
+
+  int width_ = 0, height_ = 0, maxComponents_ = 0;
+  std::unique_ptr<Run[]> runs_;
+  std::unique_ptr<UfNode[]> uf_;
+  std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none
+  std::unique_ptr<std::int32_t[]> rowStart_;  ///< first run of each row, height + 1 entries
+  std::unique_ptr<ComponentStats[]> stats_;
+  int statCount_ = 0;
+  Image<std::int32_t> map_;
+};
+
+}  // namespace cuboid

@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: MIT
+// Contour tracing, Douglas-Peucker, monotone-chain hull and rotating calipers (no recursion).
+#include "color/contour.h"
+
+#include <cmath>
+
+#include "color/det_math.h"
+
+namespace cuboid {
+namespace {
+
+// Directions clockwise on screen (y down): E, SE, S, SW, W, NW, N, NE.
+constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+
+// Twice the signed area of triangle (o, a, b); > 0 when b is left of o->a (math orientation).
+inline std::int64_t cross(PointI o, PointI a, PointI b) {
+  return static_cast<std::int64_t>(a.x - o.x) * (b.y - o.y) - static_cast<std::int64_t>(a.y - o.y) * (b.x - o.x);
+}
+
+// 128-bit products for exact area comparisons (GCC and Clang on x86-64 and aarch64).
+__extension__ typedef __int128 Int128;
+
+inline std::int64_t dot(PointI a, std::int64_t ex, std::int64_t ey) { return a.x * ex + a.y * ey; }
+
+
+}  // namespace
+
+void RotatedRect::corners(float xs[4], float ys[4]) const {
+  const double c = static_cast<double>(axisX), s = static_cast<double>(axisY);
+  const double hl = 0.5 * static_cast<double>(lengthPx), hw = 0.5 * static_cast<double>(widthPx);
+  const double sx[4] = {hl, -hl, -hl, hl}, sy[4] = {hw, hw, -hw, -hw};
+  for (int i = 0; i < 4; ++i) {
+    xs[i] = static_cast<float>(static_cast<double>(cx) + c * sx[i] - s * sy[i]);
+    ys[i] = static_cast<float>(static_cast<double>(cy) + s * sx[i] + c * sy[i]);
+  }
+}
+
+ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
+                               Span<PointI> out) {
+  ContourTrace t;
+  if (out.empty()) {
+    t.truncated = true;
+    return t;
+  }
+  auto inside = [&](int x, int y) { return labels.contains(x, y) && labels.at(x, y) == id; };
+  out[0] = PointI{startX, startY};
+  t.count = 1;
+  // Step 1: the first move. The start is the region's first raster pixel, so W, NW, N and NE
+  // are background; searching clockwise from NE finds the first boundary neighbour.
+  int d0 = -1;
+  for (int k = 0; k < 8; ++k) {
+    const int dir = (7 + k) & 7;
+    if (inside(startX + kDx[dir], startY + kDy[dir])) {
+      d0 = dir;
+      break;
+    }
+  }
+  if (d0 < 0) return t;  // an isolated pixel
+
+  // Step 2: walk. Arriving in direction d, the search restarts just left of the way we came
+  // (d-1 after a straight move, d-2 after a diagonal one), which is known background, and
+  // sweeps clockwise; the region therefore stays on the right and only the outer boundary
+  // is followed. Stop on returning to the start about to repeat the first move.
+  int px = startX + kDx[d0], py = startY + kDy[d0], d = d0;
+  for (;;) {
+    const int start = (d & 1) == 0 ? (d + 7) & 7 : (d + 6) & 7;
+    int nd = -1;
+    for (int k = 0; k < 8; ++k) {
+      const int dir = (start + k) & 7;
+      if (inside(px + kDx[dir], py + kDy[dir])) {
+        nd = dir;
+        break;
+      }
+    }
+    // nd >= 0 always: at least the pixel we came from is inside.
+    if (px == startX && py == startY && nd == d0) break;
+    if (static_cast<std::size_t>(t.count) >= out.size()) {
+      t.truncated = true;
+      break;
+    }
+    out[static_cast<std::size_t>(t.count++)] = PointI{px, py};
+    px += kDx[nd];
+    py += kDy[nd];
+    d = nd;
+  }
+  return t;
+}
+
+int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,
+                               Span<std::int32_t> stack) {
+  const std::size_t n = contour.size();
+  if (n <= 2) return static_cast<int>(n);
+  if (keep.size() < n || stack.size() < 4 * n) return static_cast<int>(n);  // no scratch: unsimplified
+  // Step 1: split the loop at the point farthest from the first one.
+  std::size_t far = 0;
+  std::int64_t best = -1;
+  for (std::size_t i = 1; i < n; ++i) {
+    const std::int64_t dx = contour[i].x - contour[0].x, dy = contour[i].y - contour[0].y;
+    const std::int64_t d2 = dx * dx + dy * dy;
+    if (d2 > best) {
+      best = d2;
+      far = i;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) keep[i] = 0;
+  keep[0] = 1;
+  keep[far] = 1;
+  // Step 2: explicit stack of (first, last) chains; index n stands for point 0 (the wrap).
+  const double eps2 = static_cast<double>(epsilonPx) * static_cast<double>(epsilonPx);
+  std::size_t top = 0;
+  auto push = [&](std::size_t i, std::size_t j) {
+    if (j > i + 1) {
+      stack[top++] = static_cast<std::int32_t>(i);
+      stack[top++] = static_cast<std::int32_t>(j);
+    }
+  };
+  push(0, far);
+  push(far, n);
+  while (top > 0) {
+    const std::size_t j = static_cast<std::size_t>(stack[--top]);
+    const std::size_t i = static_cast<std::size_t>(stack[--top]);
+    const PointI a = contour[i], b = contour[j % n];
+    const std::int64_t ex = b.x - a.x, ey = b.y - a.y;
+    const double len2 = static_cast<double>(ex * ex + ey * ey);
+    double worst = -1;
+    std::size_t at = i;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
+      // Squared distance to the line a-b, or to the point a when a == b (out-and-back spurs).
+      double d2;
+      if (len2 == 0) {
+        d2 = static_cast<double>(px * px + py * py);
+      } else {
+        const double c = static_cast<double>(ex * py - ey * px);
+        d2 = c * c / len2;
+      }
+      if (d2 > worst) {
+        worst = d2;
+        at = k;
+      }
+    }
+    if (worst > eps2) {
+      keep[at] = 1;
+      push(i, at);
+      push(at, j);
+    }
+  }
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += keep[i];
+  return count;
+}
+
+RotatedRect minAreaRectOfRows(int y0, Span<const std::int32_t> rowMin, Span<const std::int32_t> rowMax,
+                              Span<PointI> hull) {
+  RotatedRect rect;
+  const std::size_t rows = rowMin.size();
+  if (rows == 0 || rowMax.size() != rows || hull.size() < 4 * (rows + 1) + 1) return rect;
+  // Step 1: corner points in doubled coordinates (a pixel edge at x - 0.5 becomes 2x - 1, so
+  // everything stays integer and exact). Level k is the horizontal line between rows k-1
+  // and k; only its outermost corners can be hull vertices. Sorted by (y, x) by construction.
+  const std::size_t m = 2 * (rows + 1);
+  auto point = [&](std::size_t i) {
+    const std::size_t k = i / 2;
+    std::int32_t lo = 0, hi = 0;
+    if (k == 0) {
+      lo = rowMin[0];
+      hi = rowMax[0];
+    } else if (k == rows) {
+      lo = rowMin[rows - 1];
+      hi = rowMax[rows - 1];
+    } else {
+      lo = rowMin[k - 1] < rowMin[k] ? rowMin[k - 1] : rowMin[k];
+      hi = rowMax[k - 1] > rowMax[k] ? rowMax[k - 1] : rowMax[k];
+    }
+    const std::int32_t y = 2 * (y0 + static_cast<std::int32_t>(k)) - 1;
+    return (i & 1) == 0 ? PointI{2 * lo - 1, y} : PointI{2 * hi + 1, y};
+  };
+  // Step 2: Andrew's monotone chain, both halves, collinear points dropped.
+  std::size_t h = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const PointI p = point(i);
+    while (h >= 2 && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
+    hull[h++] = p;
+  }
+  for (std::size_t i = m - 1, t = h + 1; i-- > 0;) {
+    const PointI p = point(i);
+    while (h >= t && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
+    hull[h++] = p;
+  }
+  --h;  // the first point was appended again at the end
+  // The chain's orientation depends on the sort order; make it counter-clockwise in the
+  // math sense (interior on the left of each edge) for the calipers below.
+  std::int64_t area2 = 0;
+  for (std::size_t i = 0; i < h; ++i) area2 += cross(PointI{0, 0}, hull[i], hull[(i + 1) % h]);
+  if (area2 < 0) {
+    for (std::size_t i = 0, j = h - 1; i < j; ++i, --j) {
+      const PointI tmp = hull[i];
+      hull[i] = hull[j];
+      hull[j] = tmp;
+    }
+  }
+
+  // Step 3: rotating calipers. For each hull edge e the rectangle has one side on e; the
+  // vertices extreme along e (max, min) and farthest from e move forward monotonically as
+  // the edge turns, so all edges cost O(h). Areas are compared exactly in 128-bit integers.
+  auto next = [&](std::size_t i) { return i + 1 == h ? 0 : i + 1; };
+  std::size_t aMax = 0, bFar = 0, cMin = 0;
+  {
+    const std::int64_t ex = hull[1].x - hull[0].x, ey = hull[1].y - hull[0].y;
+    for (std::size_t j = 1; j < h; ++j) {
+      if (dot(hull[j], ex, ey) > dot(hull[aMax], ex, ey)) aMax = j;
+      if (dot(hull[j], ex, ey) < dot(hull[cMin], ex, ey)) cMin = j;
+      if (dot(hull[j], -ey, ex) > dot(hull[bFar], -ey, ex)) bFar = j;
+    }
+  }
+  bool have = false;
+  Int128 bestNum = 0, bestDen = 1;
+  std::int64_t bEx = 1, bEy = 0, bMinU = 0, bMaxU = 0, bMinN = 0, bMaxN = 0;
+  for (std::size_t i = 0; i < h; ++i) {
+    const PointI p = hull[i], q = hull[next(i)];
+    const std::int64_t ex = q.x - p.x, ey = q.y - p.y;
+    const std::int64_t nx = -ey, ny = ex;
+    for (std::size_t s = 0; s < h && dot(hull[next(aMax)], ex, ey) >= dot(hull[aMax], ex, ey); ++s) aMax = next(aMax);
+    for (std::size_t s = 0; s < h && dot(hull[next(cMin)], ex, ey) <= dot(hull[cMin], ex, ey); ++s) cMin = next(cMin);
+    for (std::size_t s = 0; s < h && dot(hull[next(bFar)], nx, ny) >= dot(hull[bFar], nx, ny); ++s) bFar = next(bFar);
+    const std::int64_t maxU = dot(hull[aMax], ex, ey), minU = dot(hull[cMin], ex, ey);
+    const std::int64_t maxN = dot(hull[bFar], nx, ny), minN = dot(p, nx, ny);
+    // area = (maxU - minU)(maxN - minN) / |e|^4 * |e|^2 ; compare num/den across edges.
+    const Int128 num = static_cast<Int128>(maxU - minU) * (maxN - minN);
+    const Int128 den = static_cast<Int128>(ex * ex + ey * ey);
+    if (!have || num * bestDen < bestNum * den) {
+      have = true;
+      bestNum = num;
+      bestDen = den;
+      bEx = ex;
+      bEy = ey;
+      bMinU = minU;
+      bMaxU = maxU;
+      bMinN = minN;
+      bMaxN = maxN;
+    }
+  }
+  // Step 4: the rectangle in pixel units (halve the doubled coordinates).
+  const double len2 = static_cast<double>(bEx * bEx + bEy * bEy);
+  const double len = std::sqrt(len2);
+  const double sideU = static_cast<double>(bMaxU - bMinU) / len / 2.0;
+  const double sideN = static_cast<double>(bMaxN - bMinN) / len / 2.0;
+  const double midU = 0.5 * static_cast<double>(bMaxU + bMinU), midN = 0.5 * static_cast<double>(bMaxN + bMinN);
+  const double ex = static_cast<double>(bEx), ey = static_cast<double>(bEy);
+  rect.cx = static_cast<float>((ex * midU - ey * midN) / len2 / 2.0);
+  rect.cy = static_cast<float>((ey * midU + ex * midN) / len2 / 2.0);
+  const bool alongE = sideU >= sideN;
+  rect.lengthPx = static_cast<float>(alongE ? sideU : sideN);
+  rect.widthPx = static_cast<float>(alongE ? sideN : sideU);
+  // Long-side direction, turned into the half plane x > 0 (or +y) so the angle is in
+  // (-pi/2, pi/2]; the unit axis comes from sqrt and division only (deterministic).
+  double dx = alongE ? ex : -ey, dy = alongE ? ey : ex;
+  if (dx < 0 || (dx == 0 && dy < 0)) {
+    dx = -dx;
+    dy = -dy;
+  }
+  rect.angleRad = static_cast<float>(detail::atan2Det(dy, dx));
+  rect.axisX = static_cast<float>(dx / len);
+  rect.axisY = static_cast<float>(dy / len);
+  return rect;
+}
+
+}  // namespace cuboid

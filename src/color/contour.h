@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+// Outer contour tracing, Douglas-Peucker simplification, convex hull and minimum-area rectangle.
+#pragma once
+
+#include <cstdint>
+
+#include "cuboid/image_view.h"
+#include "cuboid/span.h"
+
+namespace cuboid {
+
+/// An integer pixel position (column, row).
+struct PointI {
+  std::int32_t x = 0, y = 0;
+};
+
+/// A rotated rectangle in colour pixels. Pixel (x, y) covers [x-0.5, x+0.5] x [y-0.5, y+0.5],
+/// so a k x k block of pixels measures k x k. angleRad is the direction of the long side,
+/// in (-pi/2, pi/2], image frame (x right, y down: positive turns from +x towards +y).
+struct RotatedRect {
+  float cx = 0, cy = 0;     ///< centre, pixels
+  float lengthPx = 0;       ///< long side (>= widthPx)
+  float widthPx = 0;        ///< short side
+  float angleRad = 0;       ///< long-side direction
+  float axisX = 1, axisY = 0;  ///< unit vector of the long side (cos, sin of angleRad)
+  /// The four corners in order around the rectangle.
+  void corners(float xs[4], float ys[4]) const;
+};
+
+/// Result of tracing one contour.
+struct ContourTrace {
+  int count = 0;           ///< points written
+  bool truncated = false;  ///< the buffer filled before the contour closed
+};
+
+/// Traces the outer contour of the region whose pixels have value `id` in `labels`, starting
+/// at (startX, startY), which must be the region's first pixel in raster order (top row,
+/// left-most). Moore-neighbour tracing, clockwise on screen, 8-connected, with the
+/// start-and-second-point stopping rule (as in Suzuki & Abe 1985), so one-pixel-wide parts
+/// are walked out and back. Points go into `out`, at most out.size() (then truncated).
+/// Outside the image counts as background. A single pixel gives one point.
+ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
+                               Span<PointI> out);
+
+/// Douglas-Peucker simplification of a CLOSED contour with tolerance epsilonPx: the first
+/// point and the point farthest from it split the loop into two chains, each simplified with
+/// an explicit stack (no recursion). `keep` (>= contour size) and `stack` (>= 2 x contour
+/// size pairs) are scratch. Returns the polygon's vertex count (1 or 2 for degenerate loops).
+int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,
+                               Span<std::int32_t> stack);
+
+/// Minimum-area rectangle of the union of pixel squares given as per-row extents: row
+/// y0 + i covers columns [rowMin[i], rowMax[i]] (rows must be non-empty: rowMin <= rowMax).
+/// Builds the convex hull of the squares' corners (Andrew's monotone chain: the corners come
+/// out already sorted by row) and runs rotating calipers over its edges. `hull` is scratch of
+/// at least 2 x (rows + 1) + 1 points. Ties keep the first edge, so results are deterministic.
+RotatedRect minAreaRectOfRows(int y0, Span<const std::int32_t> rowMin, Span<const std::int32_t> rowMax,
+                              Span<PointI> hull);
+
+}  // namespace cuboid
