@@ -39,21 +39,35 @@ struct ColorParams {
   int roiMarginPx = 6;           ///< ... and by at least this many pixels
 };
 
-/// Geometry stage parameters.
+/// Geometry stage parameters (src/geometry/geometry_stage.h). Distances in metres, in the
+/// depth camera frame (x right, y down, z forward). Depth noise is modelled as an RMS that
+/// grows with z^2 (stereo: dz = z^2 * subpixel / (f * B), ../shared/D435.md sec. 6); every
+/// threshold below that says "+ noise" adds noiseSigmas * noiseRmsAt1mM * z^2 at the
+/// point's depth z, so the tests stay meaningful from 0.3 m to 6 m.
 struct GeometryParams {
-  float planeDistanceM = 0.02f;     ///< RANSAC inlier distance at 1 m (d_th)
+  float planeDistanceM = 0.015f;    ///< RANSAC inlier distance without noise (d_th), (0, 1]
+  float maxPlaneDistanceM = 0.07f;  ///< cap on inlier distance incl. noise (< brick height / 2)
   float noiseRmsAt1mM = 0.004f;     ///< depth RMS at 1 m; grows with z^2 (D435.md sec. 6)
+  float noiseSigmas = 2.5f;         ///< how many RMS a point may deviate, [0.5, 10]
   float ransacConfidence = 0.999f;  ///< p in iter >= ln(1-p)/ln(1-w^n)
-  int ransacMaxIterations = 200;
-  int minPlaneInliers = 30;
-  float clusterToleranceM = 0.03f;  ///< Euclidean clustering neighbour distance
-  int minClusterPoints = 20;
+  int ransacMaxIterations = 200;    ///< hard cap of hypotheses per plane
+  int ransacEvalPoints = 600;       ///< hypotheses are scored on at most this many points
+  int minPlaneInliers = 30;         ///< smaller planes are not extracted
+  float clusterToleranceM = 0.03f;  ///< Euclidean clustering neighbour distance (+ spacing, noise)
+  int minClusterPoints = 20;        ///< smaller clusters are not tested
   float minDepthM = 0.30f;          ///< ROIs nearer than this on average: region only
   float maxDepthM = 8.0f;           ///< depth beyond this is ignored
-  float areaToleranceFrac = 0.35f;  ///< allowed relative area error of the top face
+  float heightToleranceM = 0.03f;   ///< top face may sit this much below k*h (foam, uneven ground)
+  float sizeToleranceFrac = 0.20f;  ///< allowed relative error of measured length and width
+  float sizeToleranceM = 0.03f;     ///< ... plus this absolute error (edges, registration)
+  float areaToleranceFrac = 0.35f;  ///< allowed relative error of the outline area vs L x W
+  float maxTiltRad = 0.26f;         ///< top face / ROI ground vs ground: max angle (15 deg)
+  float groundMatchM = 0.06f;       ///< ROI plane within this of the frame ground = ground
   int maxStackLevels = 3;           ///< brick on brick: heights h, 2h, ... up to this
-  int roiPointStride = 1;           ///< sample every n-th depth pixel inside an ROI
+  int roiPointStride = 1;           ///< smallest stride over depth pixels inside an ROI
+  int roiTargetPoints = 3000;       ///< the ROI stride is raised until at most this many cells
   int groundSampleStride = 8;       ///< whole-frame ground estimate: every n-th pixel
+  int edgeMarginPx = 2;             ///< tops within this of the colour image border: partial
   std::uint32_t seed = 1;           ///< RANSAC seed (same seed -> same output)
 };
 

@@ -32,6 +32,8 @@ enum class Counter : int {
   DroppedClusters,        ///< clusters lost to the cluster capacity
   RejectedHeight,         ///< clusters whose height above ground fits no brick level
   RejectedArea,           ///< clusters whose outline does not fit the class's L x W
+  RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
+  RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   // Output.
   DroppedDetections,      ///< detections beyond the output capacity
   DroppedOutputRegions,   ///< unconfirmed regions beyond the output capacity

@@ -71,18 +71,30 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("color.roiEnlarge", color.roiEnlarge, 0, 4));
   CUBOID_TRY(checkRange("color.roiMarginPx", color.roiMarginPx, 0, 1000));
   CUBOID_TRY(checkRange("geometry.planeDistanceM", geometry.planeDistanceM, 1e-4, 1));
+  CUBOID_TRY(checkRange("geometry.maxPlaneDistanceM", geometry.maxPlaneDistanceM, 1e-4, 1));
   CUBOID_TRY(checkRange("geometry.noiseRmsAt1mM", geometry.noiseRmsAt1mM, 0, 0.5));
+  CUBOID_TRY(checkRange("geometry.noiseSigmas", geometry.noiseSigmas, 0.5, 10));
   CUBOID_TRY(checkRange("geometry.ransacConfidence", geometry.ransacConfidence, 0.5, 0.999999));
   CUBOID_TRY(checkRange("geometry.ransacMaxIterations", geometry.ransacMaxIterations, 1, 100000));
+  CUBOID_TRY(checkRange("geometry.ransacEvalPoints", geometry.ransacEvalPoints, 16, 1e7));
   CUBOID_TRY(checkRange("geometry.minPlaneInliers", geometry.minPlaneInliers, 3, 1e7));
   CUBOID_TRY(checkRange("geometry.clusterToleranceM", geometry.clusterToleranceM, 1e-4, 1));
-  CUBOID_TRY(checkRange("geometry.minClusterPoints", geometry.minClusterPoints, 1, 1e7));
+  CUBOID_TRY(checkRange("geometry.minClusterPoints", geometry.minClusterPoints, 3, 1e7));
   CUBOID_TRY(checkRange("geometry.minDepthM", geometry.minDepthM, 0, 100));
   CUBOID_TRY(checkRange("geometry.maxDepthM", geometry.maxDepthM, 0.01, 100));
+  CUBOID_TRY(checkRange("geometry.heightToleranceM", geometry.heightToleranceM, 0, 1));
+  CUBOID_TRY(checkRange("geometry.sizeToleranceFrac", geometry.sizeToleranceFrac, 0, 1));
+  CUBOID_TRY(checkRange("geometry.sizeToleranceM", geometry.sizeToleranceM, 0, 1));
   CUBOID_TRY(checkRange("geometry.areaToleranceFrac", geometry.areaToleranceFrac, 0, 10));
+  CUBOID_TRY(checkRange("geometry.maxTiltRad", geometry.maxTiltRad, 0.001, 1.2));
+  CUBOID_TRY(checkRange("geometry.groundMatchM", geometry.groundMatchM, 0.001, 1));
   CUBOID_TRY(checkRange("geometry.maxStackLevels", geometry.maxStackLevels, 1, 16));
   CUBOID_TRY(checkRange("geometry.roiPointStride", geometry.roiPointStride, 1, 64));
+  CUBOID_TRY(checkRange("geometry.roiTargetPoints", geometry.roiTargetPoints, 64, 1 << 22));
   CUBOID_TRY(checkRange("geometry.groundSampleStride", geometry.groundSampleStride, 1, 256));
+  CUBOID_TRY(checkRange("geometry.edgeMarginPx", geometry.edgeMarginPx, 0, 1000));
+  if (geometry.maxPlaneDistanceM < geometry.planeDistanceM)
+    return Status::error(Errc::InvalidArgument, "geometry.maxPlaneDistanceM must be at least geometry.planeDistanceM");
   if (geometry.minDepthM >= geometry.maxDepthM)
     return Status::error(Errc::InvalidArgument, "geometry.minDepthM must be below geometry.maxDepthM");
   CUBOID_TRY(checkRange("capacities.maxComponents", capacities.maxComponents, 1, 1 << 24));

@@ -26,6 +26,8 @@ const char* counterName(Counter c) {
     case Counter::DroppedClusters: return "dropped_clusters";
     case Counter::RejectedHeight: return "rejected_height";
     case Counter::RejectedArea: return "rejected_area";
+    case Counter::RejectedPartial: return "rejected_partial";
+    case Counter::RejectedTilt: return "rejected_tilt";
     case Counter::DroppedDetections: return "dropped_detections";
     case Counter::DroppedOutputRegions: return "dropped_output_regions";
     case Counter::kCount: break;

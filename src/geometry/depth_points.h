@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+// Registration between the depth and colour images: deprojection and ROI mapping.
+#pragma once
+
+#include <cstdint>
+
+#include "cuboid/camera.h"
+#include "geometry/ransac_plane.h"
+
+namespace cuboid {
+
+/// An inclusive pixel box x0 <= x <= x1, y0 <= y <= y1.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  bool empty() const { return x1 < x0 || y1 < y0; }
+};
+
+/// Maps between the depth and colour images with both intrinsics AND the depth->colour
+/// extrinsics, honouring the colour camera's Brown-Conrady coefficients (librealsense's
+/// rs2_project_color_pixel_to_depth_pixel does the same search along the ray). The
+/// shortcut K_depth * K_colour^-1 ignores the ~15 mm baseline between the sensors
+/// (../shared/D435.md sec. 6), which is 12 px at 0.5 m for f = 418 px.
+class DepthRegistration {
+public:
+  void configure(const CameraCalibration& calib);
+  const CameraCalibration& calibration() const { return calib_; }
+
+  /// Depth pixel (u, v) with raw Z16 value -> point in the depth frame, metres.
+  Point3f deprojectDepth(int u, int v, std::uint16_t raw) const;
+  /// Point in the depth frame -> colour pixel (NaN when behind the colour camera).
+  void depthPointToColor(const Point3f& p, float* cu, float* cv) const;
+  /// Colour pixel (u, v) seen at depth z (colour frame) -> depth pixel.
+  void colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const;
+
+  /// The depth pixels that can see colour box `roi` (inclusive) for any scene depth in
+  /// [zMinM, zMaxM]: the bounding box of the ROI corners and edge midpoints projected at
+  /// both depths, clipped to the depth image. Empty when the ROI is empty or off-image.
+  PixelBox colorRoiToDepthBox(const int roi[4], float zMinM, float zMaxM) const;
+
+private:
+  CameraCalibration calib_;
+  Extrinsics colorToDepth_;
+};
+
+}  // namespace cuboid

@@ -1,0 +1,525 @@
+// SPDX-License-Identifier: MIT
+// Geometry stage: ROI mapping, RANSAC ground, grid clustering and the brick-top test.
+#include "geometry/geometry_stage.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cuboid {
+namespace {
+
+constexpr std::uint8_t kFree = 0xFF;
+
+std::uint64_t mixSeed(std::uint64_t seed, std::uint64_t salt) {
+  SplitMix64 g(seed ^ (salt * 0x9E3779B97F4A7C15ULL));
+  return g.next();
+}
+
+float dot3(const float a[3], const Point3f& p) { return a[0] * p.x + a[1] * p.y + a[2] * p.z; }
+
+float clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
+
+}  // namespace
+
+const char* roiOutcomeName(RoiOutcome o) {
+  switch (o) {
+    case RoiOutcome::Confirmed: return "confirmed";
+    case RoiOutcome::TooClose: return "too_close";
+    case RoiOutcome::NoDepth: return "no_depth";
+    case RoiOutcome::NoGround: return "no_ground";
+    case RoiOutcome::Rejected: return "rejected";
+  }
+  return "unknown";
+}
+
+Status GeometryStage::configure(const Config& config, const CameraCalibration& calib) {
+  configured_ = false;
+  CUBOID_TRY(config.validate());
+  CUBOID_TRY(validateCalibration(calib));
+  params_ = config.geometry;
+  maxPlanes_ = config.capacities.maxPlanes < 250 ? config.capacities.maxPlanes : 250;
+  maxClusters_ = config.capacities.maxClusters;
+  classes_.clear();
+  for (const BrickClass& k : config.classes) classes_.push_back(ClassDims{k.lengthM, k.widthM, k.heightM});
+  reg_.configure(calib);
+
+  const auto roiCap = static_cast<std::size_t>(config.capacities.maxRoiPoints);
+  points_.init(roiCap);
+  cells_.init(roiCap);
+  cellOf_.init(roiCap);
+  colorPx_.init(roiCap);
+  planeLabels_.init(roiCap);
+  groups_.init(roiCap);
+  heights_.init(roiCap);
+  clusterOf_.init(roiCap);
+  order_.init(roiCap);
+  clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
+  flat_.init(roiCap);
+  hull_.init(roiCap + 1);
+  scratch_.init(roiCap);
+  planes_.init(static_cast<std::size_t>(maxPlanes_));
+  planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
+  planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
+  clusterer_.configure(roiCap);
+
+  const int s = params_.groundSampleStride;
+  const std::size_t frameCap = static_cast<std::size_t>((calib.depth.width + s - 1) / s) *
+                               static_cast<std::size_t>((calib.depth.height + s - 1) / s);
+  framePoints_.init(frameCap);
+  frameLabels_.init(frameCap);
+  ransac_.configure(std::max(roiCap, frameCap));
+  frameGroundValid_ = false;
+  configured_ = true;
+  return Status::ok();
+}
+
+RansacParams GeometryStage::ransacParams() const {
+  RansacParams r;
+  r.maxIterations = params_.ransacMaxIterations;
+  r.confidence = params_.ransacConfidence;
+  r.minInliers = params_.minPlaneInliers;
+  r.maxEvalPoints = params_.ransacEvalPoints;
+  r.inlier.baseM = params_.planeDistanceM;
+  r.inlier.rmsAt1mM = params_.noiseRmsAt1mM;
+  r.inlier.sigmas = params_.noiseSigmas;
+  r.inlier.maxM = params_.maxPlaneDistanceM;
+  return r;
+}
+
+void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats& stats) {
+  (void)stats;
+  frameGroundValid_ = false;
+  frameGroundInliers_ = 0;
+  if (!configured_ || depth.empty() || depth.width != reg_.calibration().depth.width ||
+      depth.height != reg_.calibration().depth.height)
+    return;
+  // Step 1: a sparse, even sample of the whole image; the ground is large, so every
+  // 8th pixel still gives thousands of points at a fraction of the cost.
+  framePoints_.clear();
+  frameLabels_.clear();
+  const int s = params_.groundSampleStride;
+  for (int v = s / 2; v < depth.height; v += s) {
+    const std::uint16_t* row = depth.row(v);
+    for (int u = s / 2; u < depth.width; u += s) {
+      if (row[u] == 0) continue;
+      const Point3f p = reg_.deprojectDepth(u, v, row[u]);
+      if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
+      if (!framePoints_.push(p)) break;
+      frameLabels_.push(kFree);
+    }
+  }
+  // Step 2: the largest plane. It must hold a fair share of the valid pixels (15%) to
+  // count as the ground, else a small table top or wall patch could pose as it.
+  SplitMix64 rng(mixSeed(params_.seed, 0xF4A3EULL));
+  const PlaneFit fit = ransac_.fit(framePoints_.span(), frameLabels_.span(), kFree, 0, ransacParams(), rng);
+  if (fit.status != PlaneFitStatus::Ok) return;
+  if (static_cast<float>(fit.inliers) < 0.15f * static_cast<float>(framePoints_.size())) return;
+  frameGround_ = fit.plane;
+  frameGroundInliers_ = fit.inliers;
+  frameGroundValid_ = true;
+}
+
+bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats& stats) {
+  const float cosTilt = std::cos(params_.maxTiltRad);
+  auto parallel = [cosTilt](const Plane& a, const Plane& b) {
+    return std::fabs(a.n[0] * b.n[0] + a.n[1] * b.n[1] + a.n[2] * b.n[2]) >= cosTilt;
+  };
+  if (frameGroundValid_) {
+    // The ROI plane that is the frame ground seen locally (parallel, and its centroid on
+    // the frame ground within groundMatchM + noise) is the better local estimate; without
+    // one (close nadir view: only the top face) the frame ground stands in.
+    int best = -1;
+    for (std::size_t i = 0; i < planes_.size(); ++i) {
+      if (!parallel(planes_[i], frameGround_)) continue;
+      const Point3f& c = planeCentroids_[i];
+      const float tol = params_.groundMatchM + params_.noiseSigmas * sigmaAt(c.z);
+      if (std::fabs(frameGround_.signedDistance(c)) > tol) continue;
+      if (best < 0 || planeInliers_[i] > planeInliers_[static_cast<std::size_t>(best)]) best = static_cast<int>(i);
+    }
+    if (best >= 0) {
+      *ground = planes_[static_cast<std::size_t>(best)];
+      *source = GroundSource::Roi;
+    } else {
+      *ground = frameGround_;
+      *source = GroundSource::Frame;
+      stats.add(Counter::FrameGroundFallback);
+    }
+    return true;
+  }
+  if (planes_.empty()) return false;
+  // No frame ground: brick tops are above the ground, i.e. nearer the camera along the
+  // normal, so the ground is the farthest plane parallel to the largest one.
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < planes_.size(); ++i) {
+    if (parallel(planes_[i], planes_[0]) && planes_[i].d > planes_[best].d) best = i;
+  }
+  *ground = planes_[best];
+  *source = GroundSource::Roi;
+  return true;
+}
+
+RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std::uint16_t> depth,
+                                 FixedVector<Detection>& out, FrameStats& stats) {
+  debug_ = RoiDebug{};
+  stats.add(Counter::RoisProcessed);
+  const CameraCalibration& calib = reg_.calibration();
+  if (!configured_ || depth.empty() || depth.width != calib.depth.width || depth.height != calib.depth.height ||
+      request.classId < 0 || static_cast<std::size_t>(request.classId) >= classes_.size())
+    return RoiOutcome::NoDepth;
+  const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
+
+  // Step 1: the depth pixels that can see the colour box at any depth in range (the
+  // sensors are ~15 mm apart, so the box shifts with depth; D435.md sec. 6).
+  const PixelBox box = reg_.colorRoiToDepthBox(request.colorRoi, params_.minDepthM * 0.5f, params_.maxDepthM);
+  debug_.depthBox = box;
+  if (box.empty()) return RoiOutcome::NoDepth;
+
+  // Step 2: the stride that keeps the grid near roiTargetPoints cells (and within the
+  // capacity): the cost per ROI stays bounded however near the brick is.
+  const long bw = box.x1 - box.x0 + 1, bh = box.y1 - box.y0 + 1;
+  const long cap = static_cast<long>(std::min<std::size_t>(points_.capacity(), static_cast<std::size_t>(params_.roiTargetPoints)));
+  int stride = std::max(1, params_.roiPointStride);
+  while (((bw + stride - 1) / stride) * ((bh + stride - 1) / stride) > cap && stride < 64) ++stride;
+  stride_ = stride;
+  gridW_ = static_cast<int>((bw + stride - 1) / stride);
+  gridH_ = static_cast<int>((bh + stride - 1) / stride);
+  debug_.stride = stride;
+  const std::size_t cellCount = static_cast<std::size_t>(gridW_) * static_cast<std::size_t>(gridH_);
+  if (cellCount > cells_.capacity()) {
+    stats.add(Counter::DroppedPoints, static_cast<std::uint32_t>(cellCount - cells_.capacity()));
+  }
+
+  // Step 3: collect points; each one must project into the colour box (exact registration:
+  // depth point -> extrinsics -> colour intrinsics with distortion).
+  points_.clear();
+  cells_.clear();
+  cellOf_.clear();
+  colorPx_.clear();
+  const float roiX0 = static_cast<float>(request.colorRoi[0]) - 0.5f, roiX1 = static_cast<float>(request.colorRoi[2]) + 0.5f;
+  const float roiY0 = static_cast<float>(request.colorRoi[1]) - 0.5f, roiY1 = static_cast<float>(request.colorRoi[3]) + 0.5f;
+  double sumZ = 0, sumX = 0, sumY = 0;
+  for (int gy = 0; gy < gridH_; ++gy) {
+    const int v = box.y0 + gy * stride;
+    const std::uint16_t* row = depth.row(v);
+    for (int gx = 0; gx < gridW_; ++gx) {
+      const int u = box.x0 + gx * stride;
+      if (cells_.full()) break;
+      std::int32_t cell = PointGrid::kNoDepth;
+      if (row[u] != 0) {
+        const Point3f p = reg_.deprojectDepth(u, v, row[u]);
+        float cu = 0, cv = 0;
+        reg_.depthPointToColor(p, &cu, &cv);
+        if (!(cu >= roiX0 && cu <= roiX1 && cv >= roiY0 && cv <= roiY1)) {
+          cell = PointGrid::kOutside;
+        } else if (p.z > 0 && p.z <= params_.maxDepthM && points_.size() < points_.capacity()) {
+          cell = static_cast<std::int32_t>(points_.size());
+          points_.push(p);
+          cellOf_.push(static_cast<std::uint32_t>(cells_.size()));
+          colorPx_.push(Point2f{cu, cv});
+          sumZ += static_cast<double>(p.z);
+          sumX += static_cast<double>(p.x);
+          sumY += static_cast<double>(p.y);
+        }
+      }
+      cells_.push(cell);
+    }
+  }
+  const std::size_t n = points_.size();
+  debug_.points = static_cast<int>(n);
+  stats.add(Counter::PointsUsed, static_cast<std::uint32_t>(n));
+  const std::size_t minPoints = static_cast<std::size_t>(std::max(params_.minPlaneInliers, params_.minClusterPoints));
+  if (n < minPoints || n < 3) return RoiOutcome::NoDepth;
+  const auto meanZ = static_cast<float>(sumZ / static_cast<double>(n));
+  debug_.meanDepthM = meanZ;
+  debug_.centroid = Point3f{static_cast<float>(sumX / static_cast<double>(n)), static_cast<float>(sumY / static_cast<double>(n)), meanZ};
+
+  // Step 4: too close for a trustworthy top (the D435 minimum range is ~0.3 m at 848x480).
+  if (meanZ < params_.minDepthM) {
+    stats.add(Counter::TooClose);
+    return RoiOutcome::TooClose;
+  }
+
+  // Step 5: planes by repeated RANSAC, largest first. The seed mixes in the ROI so that
+  // the result of one ROI does not depend on which ROIs came before it.
+  planeLabels_.clear();
+  for (std::size_t i = 0; i < n; ++i) planeLabels_.push(kFree);
+  planes_.clear();
+  planeCentroids_.clear();
+  planeInliers_.clear();
+  const std::uint64_t salt = (static_cast<std::uint64_t>(request.colorRoi[0]) << 48) ^
+                             (static_cast<std::uint64_t>(request.colorRoi[1]) << 32) ^
+                             (static_cast<std::uint64_t>(request.colorRoi[2]) << 16) ^
+                             static_cast<std::uint64_t>(request.colorRoi[3]) ^
+                             (static_cast<std::uint64_t>(request.classId) << 56);
+  SplitMix64 rng(mixSeed(params_.seed, salt));
+  const RansacParams rp = ransacParams();
+  std::size_t freeLeft = n;
+  while (freeLeft >= static_cast<std::size_t>(params_.minPlaneInliers)) {
+    if (planes_.full()) {
+      stats.add(Counter::PlaneCapacityReached);
+      break;
+    }
+    const PlaneFit fit = ransac_.fit(points_.span(), planeLabels_.span(), kFree,
+                                     static_cast<std::uint8_t>(planes_.size()), rp, rng);
+    if (fit.status != PlaneFitStatus::Ok) break;
+    planes_.push(fit.plane);
+    planeCentroids_.push(fit.centroid);
+    planeInliers_.push(fit.inliers);
+    freeLeft -= static_cast<std::size_t>(fit.inliers);
+    stats.add(Counter::PlanesFound);
+  }
+  debug_.planes = static_cast<int>(planes_.size());
+
+  // Step 6: the ground.
+  GroundSource source = GroundSource::None;
+  if (!chooseGround(&ground_, &source, stats)) {
+    stats.add(Counter::NoGround);
+    return RoiOutcome::NoGround;
+  }
+  debug_.groundSource = source;
+  debug_.ground = ground_;
+  // Ground basis: e1 = camera x axis projected into the plane, e2 = n x e1 (yaw is measured
+  // from e1 towards e2). Falls back to the camera y axis when x is nearly the normal.
+  {
+    const float* nn = ground_.n;
+    float ax = 1 - nn[0] * nn[0], ay = -nn[0] * nn[1], az = -nn[0] * nn[2];
+    float len = std::sqrt(ax * ax + ay * ay + az * az);
+    if (len < 0.1f) {
+      ax = -nn[1] * nn[0];
+      ay = 1 - nn[1] * nn[1];
+      az = -nn[1] * nn[2];
+      len = std::sqrt(ax * ax + ay * ay + az * az);
+    }
+    e1_[0] = ax / len;
+    e1_[1] = ay / len;
+    e1_[2] = az / len;
+    e2_[0] = nn[1] * e1_[2] - nn[2] * e1_[1];
+    e2_[1] = nn[2] * e1_[0] - nn[0] * e1_[2];
+    e2_[2] = nn[0] * e1_[1] - nn[1] * e1_[0];
+  }
+
+  // Step 7: top-face candidates: points whose height above the ground is near k*h for a
+  // stack level k, within [k*h - heightTol - noise, k*h + base + noise]. Side faces pass
+  // only near their top edge, and being vertical they project onto the top's outline.
+  // With a class map, a point must also have the class's colour (within 1 px, for the
+  // registration error), which drops other-colour clusters and splits touching bricks.
+  const ImageView<const std::uint8_t>& cmap = request.classMap;
+  const bool useMap = !cmap.empty() && cmap.width == calib.color.width && cmap.height == calib.color.height;
+  const auto want = static_cast<std::uint8_t>(request.classId + 1);
+  groups_.clear();
+  heights_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point3f& p = points_[i];
+    const float h = ground_.signedDistance(p);
+    heights_.push(h);
+    std::uint8_t group = 0;
+    const auto k = static_cast<int>(std::lround(h / dims.heightM));
+    if (k >= 1 && k <= params_.maxStackLevels) {
+      const float noise = params_.noiseSigmas * sigmaAt(p.z);
+      const float kh = static_cast<float>(k) * dims.heightM;
+      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise)
+        group = static_cast<std::uint8_t>(k);
+    }
+    if (group != 0 && useMap) {
+      const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
+      bool match = false;
+      for (int dy = -1; dy <= 1 && !match; ++dy)
+        for (int dx = -1; dx <= 1 && !match; ++dx)
+          match = cmap.contains(cu + dx, cv + dy) && cmap.at(cu + dx, cv + dy) == want;
+      if (!match) group = 0;
+    }
+    groups_.push(group);
+  }
+
+  // Step 8: Euclidean clustering on the grid. The neighbour distance grows with the
+  // sample spacing (stride * z / f, up to 2.2x for slanted views) and the noise.
+  PointGrid grid;
+  grid.width = gridW_;
+  grid.height = gridH_;
+  grid.cells = Span<const std::int32_t>(cells_.data(), cells_.size());
+  grid.points = points_.span();
+  if (cells_.size() < cellCount) grid.height = static_cast<int>(cells_.size()) / gridW_;
+  ClusterParams cp;
+  cp.radiusCells = 1;
+  cp.toleranceM = params_.clusterToleranceM;
+  cp.perMeterM = 2.2f * static_cast<float>(stride) / static_cast<float>(calib.depth.fx);
+  cp.perMeter2M = 1.42f * params_.noiseSigmas * params_.noiseRmsAt1mM;
+  clusterOf_.clear();
+  for (std::size_t i = 0; i < n; ++i) clusterOf_.push(-1);
+  const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
+
+  // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
+  // capacity are counted and skipped.
+  const int kept = std::min(clusters, maxClusters_);
+  if (clusters > kept) stats.add(Counter::DroppedClusters, static_cast<std::uint32_t>(clusters - kept));
+  clusterStart_.clear();
+  for (int c = 0; c <= kept; ++c) clusterStart_.push(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t c = clusterOf_[i];
+    if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
+  }
+  for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
+  order_.clear();
+  for (std::size_t i = 0; i < n; ++i) order_.push(0);
+  {
+    // scratch_ doubles as the fill cursor of each cluster.
+    scratch_.clear();
+    for (int c = 0; c < kept; ++c) scratch_.push(static_cast<float>(clusterStart_[static_cast<std::size_t>(c)]));
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t c = clusterOf_[i];
+      if (c < 0 || c >= kept) continue;
+      const auto at = static_cast<std::size_t>(scratch_[static_cast<std::size_t>(c)]);
+      order_[at] = static_cast<std::uint32_t>(i);
+      scratch_[static_cast<std::size_t>(c)] += 1.0f;
+    }
+  }
+
+  // Step 10: the brick-top test of every cluster large enough.
+  bool confirmed = false;
+  for (int c = 0; c < kept; ++c) {
+    const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
+    if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
+    const int level = groups_[order_[b]];
+    testCluster(request, level, b, e, out, stats, &confirmed);
+  }
+  return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
+}
+
+void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
+                                FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+  const CameraCalibration& calib = reg_.calibration();
+  const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
+  const std::size_t count = end - begin;
+  stats.add(Counter::Clusters);
+  const int slot = debug_.clustersTested < RoiDebug::kMaxClusters ? debug_.clustersTested : -1;
+  ++debug_.clustersTested;
+  auto verdict = [&](ClusterVerdict v) {
+    if (slot >= 0) debug_.verdicts[slot] = v;
+  };
+
+  // Step 10a: a top cut by the ROI or image border is not fully seen; its rectangle and
+  // centre would drift, so it is rejected (the detector reports it as a region).
+  const float margin = static_cast<float>(params_.edgeMarginPx);
+  const float cw = static_cast<float>(calib.color.width - 1) - margin, ch = static_cast<float>(calib.color.height - 1) - margin;
+  double sumZ = 0;
+  bool partial = false;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::uint32_t i = order_[k];
+    sumZ += static_cast<double>(points_[i].z);
+    const Point2f& px = colorPx_[i];
+    if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
+    const int cell = static_cast<int>(cellOf_[i]);
+    const int gx = cell % gridW_, gy = cell / gridW_;
+    const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
+    for (const auto& q : nb) {
+      if (q[0] < 0 || q[1] < 0 || q[0] >= gridW_ || q[1] >= gridH_ ||
+          cells_[static_cast<std::size_t>(q[1]) * static_cast<std::size_t>(gridW_) + static_cast<std::size_t>(q[0])] ==
+              PointGrid::kOutside)
+        partial = true;
+    }
+  }
+  const auto zc = static_cast<float>(sumZ / static_cast<double>(count));
+  const float sigma = sigmaAt(zc);
+
+  // Step 10b: heights. The median is robust to the side-face points near the top edge;
+  // its noise shrinks with sqrt(n) only for white noise, so a quarter sigma stays for the
+  // spatially correlated part of stereo error.
+  scratch_.clear();
+  for (std::size_t k = begin; k < end; ++k) scratch_.push(heights_[order_[k]]);
+  float* hb = scratch_.data();
+  std::nth_element(hb, hb + count / 2, hb + count);
+  const float medianH = hb[count / 2];
+  const float kh = static_cast<float>(level) * dims.heightM;
+  const float medNoise = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + 0.25f * sigma;
+
+  // Step 10c: outline in the ground plane: hull -> minimum-area rectangle.
+  flat_.clear();
+  for (std::size_t k = begin; k < end; ++k) {
+    const Point3f& p = points_[order_[k]];
+    flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
+  }
+  const std::size_t hn = convexHull(flat_.span(), Span<Point2f>(hull_.data(), hull_.capacity()));
+  OrientedRect rect;
+  const bool haveRect = minAreaRect(Span<const Point2f>(hull_.data(), hn), &rect);
+  // Samples sit on a grid of spacing g, so the outermost ones lie about g/2 inside each
+  // edge: add g to the measured extents (and g/2 x perimeter to the area).
+  const float g = static_cast<float>(stride_) * zc / static_cast<float>(calib.depth.fx);
+  const float lengthM = rect.lengthM + g, widthM = rect.widthM + g;
+  const float area = polygonArea(Span<const Point2f>(hull_.data(), hn)) + 0.5f * g * 2.0f * (rect.lengthM + rect.widthM) + g * g;
+  if (slot >= 0) {
+    debug_.lengthM[slot] = lengthM;
+    debug_.widthM[slot] = widthM;
+    debug_.heightM[slot] = medianH;
+  }
+  if (partial) {
+    stats.add(Counter::RejectedPartial);
+    verdict(ClusterVerdict::Partial);
+    return;
+  }
+  if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoise)) {
+    stats.add(Counter::RejectedHeight);
+    verdict(ClusterVerdict::Height);
+    return;
+  }
+  // Noise along the viewing ray spreads points sideways and inflates the outline, so the
+  // upper bounds get room for it (2 sigma each side).
+  const float inflate = 2.0f * params_.noiseSigmas * sigma;
+  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM + g;
+  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM + g;
+  if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
+      widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflate) {
+    stats.add(Counter::RejectedArea);
+    verdict(ClusterVerdict::Size);
+    return;
+  }
+  const float nominal = dims.lengthM * dims.widthM;
+  const float areaHi = nominal * (1 + params_.areaToleranceFrac) + inflate * (dims.lengthM + dims.widthM);
+  if (area < nominal * (1 - params_.areaToleranceFrac) || area > areaHi) {
+    stats.add(Counter::RejectedArea);
+    verdict(ClusterVerdict::Area);
+    return;
+  }
+
+  // Step 10d: the surface must be parallel to the ground (the top face is; a tilted board
+  // of the right colour is not). Noise over half the width limits how well the tilt is
+  // known, so that uncertainty widens the limit.
+  {
+    ScatterSum sum;
+    for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
+    Plane top;
+    if (sum.solve(&top, nullptr)) {
+      const float slack = std::atan2(params_.noiseSigmas * sigma, 0.5f * widthM);
+      if (top.angleTo(ground_) > params_.maxTiltRad + slack) {
+        stats.add(Counter::RejectedTilt);
+        verdict(ClusterVerdict::Tilt);
+        return;
+      }
+    }
+  }
+
+  // Step 10e: the detection: the rectangle's centre (not the mean of the points, which
+  // drifts towards the densely sampled near side) at the measured top height.
+  Detection det;
+  det.classId = request.classId;
+  const float* nn = ground_.n;
+  const float off = medianH - ground_.d;  // point = -d n + a e1 + b e2 + h n
+  for (int a = 0; a < 3; ++a) det.centerM[a] = rect.cx * e1_[a] + rect.cy * e2_[a] + off * nn[a];
+  float cu = 0, cv = 0;
+  reg_.depthPointToColor(Point3f{det.centerM[0], det.centerM[1], det.centerM[2]}, &cu, &cv);
+  det.pixel[0] = cu;
+  det.pixel[1] = cv;
+  det.sizeM[0] = lengthM;
+  det.sizeM[1] = widthM;
+  det.yawRad = rect.angleRad;
+  det.heightM = medianH;
+  // Score: 1 for a perfect fit, falling linearly with each relative error.
+  const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflate);
+  const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflate);
+  const float eH = std::fabs(medianH - kh) / (params_.heightToleranceM + medNoise + params_.planeDistanceM);
+  det.score = clamp01(1.0f - (eL + eW + eH) / 3.0f);
+  verdict(ClusterVerdict::Accepted);
+  *confirmed = true;
+  if (!out.push(det)) stats.add(Counter::DroppedDetections);
+}
+
+}  // namespace cuboid

@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+// The geometry stage: a colour candidate's box in depth -> verified brick tops (no heap).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/fixed_vector.h"
+#include "cuboid/camera.h"
+#include "cuboid/config.h"
+#include "cuboid/detection.h"
+#include "cuboid/image_view.h"
+#include "cuboid/status.h"
+#include "geometry/brick_fit.h"
+#include "geometry/depth_points.h"
+#include "geometry/grid_cluster.h"
+#include "geometry/ransac_plane.h"
+
+namespace cuboid {
+
+/// One colour candidate to verify.
+struct RoiRequest {
+  int classId = -1;                         ///< index into Config::classes
+  int colorRoi[4] = {0, 0, -1, -1};         ///< x0 y0 x1 y1 inclusive, COLOUR pixels (enlarged box)
+  ImageView<const std::uint8_t> classMap;   ///< optional, colour-sized: class+1 per pixel, 0 none
+};
+
+/// What verify() concluded. Only Confirmed appends detections; the detector reports the
+/// other outcomes as unconfirmed regions.
+enum class RoiOutcome {
+  Confirmed,  ///< at least one brick top of the class was found
+  TooClose,   ///< mean depth below GeometryParams::minDepthM: region only
+  NoDepth,    ///< too few valid depth points (or bad input: class id, image size)
+  NoGround,   ///< no ground plane in the ROI and none for the frame
+  Rejected,   ///< ground found but no cluster passed the brick-top test
+};
+const char* roiOutcomeName(RoiOutcome o);
+
+/// Where the ground of the last ROI came from.
+enum class GroundSource { None, Roi, Frame };
+
+/// Why a cluster was not accepted (for tests and debugging; the counters say the same).
+enum class ClusterVerdict { Accepted, Partial, Height, Size, Area, Tilt, Dropped };
+
+/// Inspection data of the last verify() call (fixed size, overwritten every call).
+struct RoiDebug {
+  static constexpr int kMaxClusters = 16;
+  PixelBox depthBox;        ///< depth pixels examined
+  int stride = 0;           ///< depth pixel stride used
+  int points = 0;           ///< points collected
+  float meanDepthM = 0;
+  Point3f centroid;         ///< mean of the collected points
+  int planes = 0;           ///< planes extracted in the ROI
+  GroundSource groundSource = GroundSource::None;
+  Plane ground;
+  int clustersTested = 0;
+  ClusterVerdict verdicts[kMaxClusters] = {};
+  float lengthM[kMaxClusters] = {};  ///< measured sizes of the tested clusters
+  float widthM[kMaxClusters] = {};
+  float heightM[kMaxClusters] = {};
+};
+
+/// Geometric verification of colour candidates (issue 4). Frames: depth camera frame, x
+/// right, y down, z forward, metres. configure() is the only call that allocates; the frame
+/// loop (beginFrame, verify) never touches the heap, and every capacity reached is counted
+/// in FrameStats. Same input and seed give the same output on every platform.
+///
+/// Method, per ROI: map the colour box into depth (both intrinsics, the extrinsics and
+/// the colour distortion); collect points on a stride chosen from the expected count;
+/// extract planes by repeated RANSAC; pick the ground (the ROI plane that matches the
+/// frame's ground, else the frame's ground; without a frame ground, the farthest plane
+/// parallel to the largest); label points whose height above ground is near k*h for a
+/// stack level k; cluster them on the organised grid; test each cluster: not cut by a
+/// border, median height in [k*h - heightTol - noise, k*h + noise], oriented-rectangle
+/// length/width and outline area against L x W, surface parallel to the ground. The
+/// detection is the rectangle's centre at the measured height.
+class GeometryStage {
+public:
+  /// Sizes all memory from the configuration and the image sizes. Errors: InvalidArgument
+  /// for a bad calibration or configuration (the message names the field).
+  Status configure(const Config& config, const CameraCalibration& calib);
+
+  /// Once per frame: the frame's ground plane, fitted by RANSAC (largest plane) to every
+  /// groundSampleStride-th depth pixel. Used by ROIs that see no ground of their own.
+  /// An empty or wrongly sized depth image leaves the frame without ground.
+  void beginFrame(ImageView<const std::uint16_t> depth, FrameStats& stats);
+
+  /// Verifies one candidate and appends its confirmed tops to `out` (pixel = the centre
+  /// projected into colour). A full `out` counts DroppedDetections. Never fails: bad
+  /// input gives NoDepth.
+  RoiOutcome verify(const RoiRequest& request, ImageView<const std::uint16_t> depth, FixedVector<Detection>& out,
+                    FrameStats& stats);
+
+  /// The frame ground of the last beginFrame(), or nullptr when there was none.
+  const Plane* frameGround() const { return frameGroundValid_ ? &frameGround_ : nullptr; }
+  int frameGroundInliers() const { return frameGroundInliers_; }
+  const RoiDebug& lastRoi() const { return debug_; }
+  const DepthRegistration& registration() const { return reg_; }
+
+private:
+  struct ClassDims {
+    float lengthM, widthM, heightM;
+  };
+  float sigmaAt(float z) const { return params_.noiseRmsAt1mM * z * z; }
+  RansacParams ransacParams() const;
+  bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
+  void testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
+                   FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+
+  bool configured_ = false;
+  GeometryParams params_;
+  int maxPlanes_ = 4;
+  int maxClusters_ = 32;
+  std::vector<ClassDims> classes_;  // sized in configure(), read-only afterwards
+  DepthRegistration reg_;
+  RansacPlane ransac_;
+  GridClusterer clusterer_;
+
+  // Per-ROI work space (capacity = capacities.maxRoiPoints).
+  FixedVector<Point3f> points_;
+  FixedVector<std::int32_t> cells_;        // grid cell -> point index or PointGrid::k*
+  FixedVector<std::uint32_t> cellOf_;      // point -> grid cell
+  FixedVector<Point2f> colorPx_;           // point -> colour pixel
+  FixedVector<std::uint8_t> planeLabels_;  // point -> plane index or kFree
+  FixedVector<std::uint8_t> groups_;       // point -> stack level (0 = not a top candidate)
+  FixedVector<float> heights_;             // point -> height above ground
+  FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
+  FixedVector<std::uint32_t> order_;       // points sorted by cluster
+  FixedVector<std::uint32_t> clusterStart_;
+  FixedVector<Point2f> flat_;              // cluster points in ground coordinates
+  FixedVector<Point2f> hull_;
+  FixedVector<float> scratch_;
+  FixedVector<Plane> planes_;
+  FixedVector<Point3f> planeCentroids_;
+  FixedVector<int> planeInliers_;
+  int gridW_ = 0, gridH_ = 0, stride_ = 1;
+  // Ground basis of the current ROI: e1 = camera x projected on the plane, e2 = n x e1.
+  float e1_[3] = {1, 0, 0}, e2_[3] = {0, 1, 0};
+  Plane ground_;
+
+  // Frame ground.
+  FixedVector<Point3f> framePoints_;
+  FixedVector<std::uint8_t> frameLabels_;
+  Plane frameGround_;
+  bool frameGroundValid_ = false;
+  int frameGroundInliers_ = 0;
+
+  RoiDebug debug_;
+};
+
+}  // namespace cuboid

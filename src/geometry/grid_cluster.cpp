@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// Grid-based Euclidean clustering (union-find over organised-grid neighbours).
+#include "geometry/grid_cluster.h"
+
+namespace cuboid {
+
+void GridClusterer::configure(std::size_t maxPoints) { parent_.init(maxPoints); }
+
+std::uint32_t GridClusterer::find(std::uint32_t i) {
+  // Path halving: every other node on the path points to its grandparent; keeps trees flat
+  // without recursion (Tarjan & van Leeuwen 1984).
+  while (parent_[i] != i) {
+    parent_[i] = parent_[parent_[i]];
+    i = parent_[i];
+  }
+  return i;
+}
+
+int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> groups, const ClusterParams& params,
+                           Span<std::int32_t> labels) {
+  std::size_t n = grid.points.size();
+  if (groups.size() < n) n = groups.size();
+  if (labels.size() < n) n = labels.size();
+  if (parent_.capacity() < n) n = parent_.capacity();
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = -1;
+  parent_.clear();
+  for (std::size_t i = 0; i < n; ++i) parent_.push(static_cast<std::uint32_t>(i));
+  if (grid.width <= 0 || grid.height <= 0 || grid.cells.size() < static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(grid.height))
+    return 0;
+  const int r = params.radiusCells < 1 ? 1 : params.radiusCells;
+
+  // Step 1: join each point with its "forward" neighbours (the rest of its row within r,
+  // and the next r rows), so every unordered pair is looked at exactly once.
+  for (int gy = 0; gy < grid.height; ++gy) {
+    for (int gx = 0; gx < grid.width; ++gx) {
+      const std::int32_t a = grid.at(gx, gy);
+      if (a < 0 || static_cast<std::size_t>(a) >= n || groups[static_cast<std::size_t>(a)] == 0) continue;
+      const Point3f& pa = grid.points[static_cast<std::size_t>(a)];
+      const std::uint8_t group = groups[static_cast<std::size_t>(a)];
+      for (int dy = 0; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          if (dy == 0 && dx <= 0) continue;
+          const std::int32_t b = grid.at(gx + dx, gy + dy);
+          if (b < 0 || static_cast<std::size_t>(b) >= n || groups[static_cast<std::size_t>(b)] != group) continue;
+          const Point3f& pb = grid.points[static_cast<std::size_t>(b)];
+          const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
+          const float z = pa.z < pb.z ? pa.z : pb.z;
+          const float tol = params.toleranceAt(z);
+          if (!(ex * ex + ey * ey + ez * ez < tol * tol)) continue;  // also rejects NaN
+          const std::uint32_t ra = find(static_cast<std::uint32_t>(a));
+          const std::uint32_t rb = find(static_cast<std::uint32_t>(b));
+          // Union by smaller index: the root is each set's first point, which makes the
+          // labelling below independent of the order of unions.
+          if (ra < rb) parent_[rb] = ra;
+          else if (rb < ra) parent_[ra] = rb;
+        }
+      }
+    }
+  }
+
+  // Step 2: compact labels in order of first appearance (point index order).
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (groups[i] == 0) continue;
+    const std::uint32_t root = find(static_cast<std::uint32_t>(i));
+    if (root == i) labels[i] = count++;
+    else labels[i] = labels[root];  // root < i, so already labelled
+  }
+  return count;
+}
+
+}  // namespace cuboid

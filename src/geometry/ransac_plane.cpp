@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+// RANSAC plane fitting: seeded sampling, adaptive stop, least-squares refinement.
+#include "geometry/ransac_plane.h"
+
+#include <cmath>
+
+namespace cuboid {
+namespace {
+
+bool finite(const Point3f& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+// Plane through three points; false when they are (nearly) collinear. The test is relative
+// (|a x b| against |a| |b|) so it works at any scale: sin(angle) below 1e-3 is degenerate.
+bool planeThrough(const Point3f& p0, const Point3f& p1, const Point3f& p2, Plane* out) {
+  const float ax = p1.x - p0.x, ay = p1.y - p0.y, az = p1.z - p0.z;
+  const float bx = p2.x - p0.x, by = p2.y - p0.y, bz = p2.z - p0.z;
+  const float nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
+  const float n2 = nx * nx + ny * ny + nz * nz;
+  const float a2 = ax * ax + ay * ay + az * az, b2 = bx * bx + by * by + bz * bz;
+  if (!(n2 > 1e-6f * a2 * b2) || !(n2 > 0)) return false;
+  const float inv = 1.0f / std::sqrt(n2);
+  out->n[0] = nx * inv;
+  out->n[1] = ny * inv;
+  out->n[2] = nz * inv;
+  out->d = -(out->n[0] * p0.x + out->n[1] * p0.y + out->n[2] * p0.z);
+  // Orient towards the camera (origin on the positive side).
+  if (out->d < 0) {
+    for (float& c : out->n) c = -c;
+    out->d = -out->d;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* planeFitStatusName(PlaneFitStatus s) {
+  switch (s) {
+    case PlaneFitStatus::Ok: return "ok";
+    case PlaneFitStatus::TooFewPoints: return "too_few_points";
+    case PlaneFitStatus::Degenerate: return "degenerate";
+    case PlaneFitStatus::NoConsensus: return "no_consensus";
+  }
+  return "unknown";
+}
+
+float Plane::angleTo(const Plane& o) const {
+  float c = std::fabs(n[0] * o.n[0] + n[1] * o.n[1] + n[2] * o.n[2]);
+  if (c > 1.0f) c = 1.0f;
+  return std::acos(c);
+}
+
+void ScatterSum::add(const Point3f& p) {
+  const double x = p.x, y = p.y, z = p.z;
+  count += 1;
+  s[0] += x;
+  s[1] += y;
+  s[2] += z;
+  ss[0] += x * x;
+  ss[1] += x * y;
+  ss[2] += x * z;
+  ss[3] += y * y;
+  ss[4] += y * z;
+  ss[5] += z * z;
+}
+
+void symmetricEigen3(const double in[9], double values[3], double vectors[9]) {
+  double a[3][3], v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a[i][j] = in[i * 3 + j];
+  // Cyclic Jacobi (Golub & Van Loan, Matrix Computations, sec. 8.5): each rotation zeroes
+  // one off-diagonal entry; 3x3 converges quadratically, 12 sweeps is far beyond needed.
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+    if (off <= 1e-30 * diag || off == 0) break;
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        if (a[p][q] == 0) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
+        for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - sn * akq;
+          a[k][q] = sn * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - sn * aqk;
+          a[q][k] = sn * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {  // V <- V J
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - sn * vkq;
+          v[k][q] = sn * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  // Sort ascending (a fixed 3-element network keeps it branch-simple and deterministic).
+  int order[3] = {0, 1, 2};
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      if (a[order[j]][order[j]] < a[order[i]][order[i]]) {
+        const int tmp = order[i];
+        order[i] = order[j];
+        order[j] = tmp;
+      }
+  for (int i = 0; i < 3; ++i) {
+    values[i] = a[order[i]][order[i]];
+    for (int k = 0; k < 3; ++k) vectors[k * 3 + i] = v[k][order[i]];
+  }
+}
+
+bool ScatterSum::solve(Plane* plane, Point3f* centroid) const {
+  if (count < 3) return false;
+  const double mx = s[0] / count, my = s[1] / count, mz = s[2] / count;
+  const double c[9] = {ss[0] / count - mx * mx, ss[1] / count - mx * my, ss[2] / count - mx * mz,
+                       ss[1] / count - mx * my, ss[3] / count - my * my, ss[4] / count - my * mz,
+                       ss[2] / count - mx * mz, ss[4] / count - my * mz, ss[5] / count - mz * mz};
+  double values[3], vectors[9];
+  symmetricEigen3(c, values, vectors);
+  // Collinear or coincident points: the middle eigenvalue vanishes next to the largest.
+  if (!(values[2] > 0) || !(values[1] > 1e-9 * values[2]) || !std::isfinite(values[2])) return false;
+  double nx = vectors[0], ny = vectors[3], nz = vectors[6];
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  nx /= len;
+  ny /= len;
+  nz /= len;
+  double d = -(nx * mx + ny * my + nz * mz);
+  if (d < 0) {
+    nx = -nx;
+    ny = -ny;
+    nz = -nz;
+    d = -d;
+  }
+  plane->n[0] = static_cast<float>(nx);
+  plane->n[1] = static_cast<float>(ny);
+  plane->n[2] = static_cast<float>(nz);
+  plane->d = static_cast<float>(d);
+  if (centroid != nullptr) *centroid = Point3f{static_cast<float>(mx), static_cast<float>(my), static_cast<float>(mz)};
+  return true;
+}
+
+bool fitPlaneLeastSquares(Span<const Point3f> points, Plane* plane, Point3f* centroid) {
+  ScatterSum sum;
+  for (const Point3f& p : points)
+    if (finite(p)) sum.add(p);
+  return sum.solve(plane, centroid);
+}
+
+void RansacPlane::configure(std::size_t maxPoints) {
+  free_.init(maxPoints);
+  eval_.init(maxPoints);
+}
+
+PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels, std::uint8_t freeLabel,
+                          std::uint8_t newLabel, const RansacParams& params, SplitMix64& rng) {
+  PlaneFit result;
+  // Step 1: the free, finite points (NaN/inf never enter a sample or a sum).
+  free_.clear();
+  eval_.clear();
+  const std::size_t n = points.size() < labels.size() ? points.size() : labels.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] == freeLabel && finite(points[i])) {
+      if (!free_.push(static_cast<std::uint32_t>(i))) break;
+    }
+  }
+  const std::size_t nFree = free_.size();
+  const std::size_t minInliers = params.minInliers > 3 ? static_cast<std::size_t>(params.minInliers) : 3;
+  if (nFree < 3 || nFree < minInliers) return result;  // TooFewPoints
+
+  // Step 2: an even subsample scores the hypotheses, so the cost per hypothesis is bounded
+  // however large the ROI is; the final inlier set is recomputed on all free points.
+  const std::size_t evalCap = params.maxEvalPoints > 16 ? static_cast<std::size_t>(params.maxEvalPoints) : 16;
+  const std::size_t step = (nFree + evalCap - 1) / evalCap;
+  for (std::size_t i = 0; i < nFree; i += step) eval_.push(free_[i]);
+  const std::size_t nEval = eval_.size();
+
+  // Step 3: hypotheses from 3 distinct random points; keep the one with most inliers.
+  // Adaptive stop (Fischler & Bolles 1981; Hartley & Zisserman, sec. 4.7): after the best
+  // inlier ratio w is seen, ln(1-p)/ln(1-w^3) iterations find an outlier-free sample with
+  // probability p.
+  const double logFail = std::log(1.0 - static_cast<double>(params.confidence));
+  double needed = static_cast<double>(params.maxIterations);
+  std::size_t bestCount = 0;
+  Plane best;
+  bool haveBest = false;
+  int iter = 0;
+  int degenerate = 0;
+  const auto nFree32 = static_cast<std::uint32_t>(nFree);
+  while (iter < params.maxIterations && static_cast<double>(iter) < needed) {
+    ++iter;
+    const std::uint32_t i0 = rng.below(nFree32);
+    std::uint32_t i1 = rng.below(nFree32 - 1);
+    if (i1 >= i0) ++i1;
+    std::uint32_t i2 = rng.below(nFree32 - 2);
+    const std::uint32_t lo = i0 < i1 ? i0 : i1, hi = i0 < i1 ? i1 : i0;
+    if (i2 >= lo) ++i2;
+    if (i2 >= hi) ++i2;
+    Plane h;
+    if (!planeThrough(points[free_[i0]], points[free_[i1]], points[free_[i2]], &h)) {
+      ++degenerate;
+      continue;
+    }
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < nEval; ++k) {
+      const Point3f& p = points[eval_[k]];
+      if (std::fabs(h.signedDistance(p)) < params.inlier.thresholdAt(p.z)) ++count;
+    }
+    if (count > bestCount) {
+      bestCount = count;
+      best = h;
+      haveBest = true;
+      const double w = static_cast<double>(count) / static_cast<double>(nEval);
+      const double w3 = w * w * w;
+      if (w3 >= 1.0) {
+        needed = 0;
+      } else if (w3 > 0) {
+        const double denom = std::log(1.0 - w3);
+        if (denom < 0) needed = logFail / denom;
+      }
+    }
+  }
+  result.iterations = iter;
+  if (!haveBest) {
+    result.status = PlaneFitStatus::Degenerate;
+    return result;
+  }
+
+  // Step 4: least-squares refinement on all free inliers, twice (the refined plane
+  // collects a slightly different inlier set; the second round settles it).
+  for (int round = 0; round < 2; ++round) {
+    ScatterSum sum;
+    for (std::size_t k = 0; k < nFree; ++k) {
+      const Point3f& p = points[free_[k]];
+      if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) sum.add(p);
+    }
+    Plane refined;
+    Point3f centroid;
+    if (!sum.solve(&refined, &centroid)) break;
+    best = refined;
+    result.centroid = centroid;
+  }
+
+  // Step 5: final inliers (on every free point) and the consensus check.
+  std::size_t inliers = 0;
+  for (std::size_t k = 0; k < nFree; ++k) {
+    const Point3f& p = points[free_[k]];
+    if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) ++inliers;
+  }
+  result.plane = best;
+  result.inliers = static_cast<int>(inliers);
+  if (inliers < minInliers) {
+    result.status = PlaneFitStatus::NoConsensus;
+    return result;
+  }
+  for (std::size_t k = 0; k < nFree; ++k) {
+    const Point3f& p = points[free_[k]];
+    if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) labels[free_[k]] = newLabel;
+  }
+  result.status = PlaneFitStatus::Ok;
+  return result;
+}
+
+}  // namespace cuboid
