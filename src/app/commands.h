@@ -17,5 +17,6 @@ int runSynth(int argc, char** argv);
 int runInfo(int argc, char** argv);
 int runRecord(int argc, char** argv);
 int runCompare(int argc, char** argv);
+int runConfig(int argc, char** argv);
 
 }  // namespace cuboid::app

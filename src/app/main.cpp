@@ -21,6 +21,7 @@ constexpr Command kCommands[] = {
     {"synth", cuboid::app::runSynth, "generate a synthetic recording with ground truth"},
     {"record", cuboid::app::runRecord, "record a D435 to a recording directory"},
     {"info", cuboid::app::runInfo, "list attached cameras, their modes and calibration"},
+    {"config", cuboid::app::runConfig, "print the default configuration or check a configuration file"},
 };
 
 void printUsage(std::FILE* out) {

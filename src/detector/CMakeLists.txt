@@ -1,3 +1,3 @@
 # SPDX-License-Identifier: MIT
-# Sources of the detector module, added to cuboid_core.
-target_sources(cuboid_core PRIVATE placeholder.cpp)
+# The detector: joins the colour and geometry stages (part of cuboid_core).
+target_sources(cuboid_core PRIVATE detector.cpp)

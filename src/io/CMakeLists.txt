@@ -6,4 +6,5 @@ target_sources(cuboid_io PRIVATE
   camera_json.cpp
   truth_jsonl.cpp
   detection_jsonl.cpp
+  config_json.cpp
 )

@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: MIT
-# Tests of the detector module (none yet).
+cuboid_add_test(NAME detector_tests SRCS config_json_test.cpp LIBS cuboid_io)
