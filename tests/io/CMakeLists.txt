@@ -3,3 +3,6 @@
 cuboid_add_test(NAME io_tests
   SRCS json_test.cpp netpbm_test.cpp camera_json_test.cpp truth_jsonl_test.cpp detection_jsonl_test.cpp
   LIBS cuboid_io)
+cuboid_add_test(NAME replay_tests
+  SRCS replay_source_test.cpp
+  LIBS cuboid_drivers cuboid_io)
