@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Test suites: one GoogleTest binary per module (see cuboid_add_test in cmake/).
 
-add_library(cuboid_test_support STATIC support/alloc_guard.cpp support/test_paths.cpp)
+add_library(cuboid_test_support STATIC support/alloc_guard.cpp support/test_paths.cpp support/run_command.cpp)
 target_include_directories(cuboid_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cuboid_test_support PUBLIC cuboid_core)
 if(CMAKE_CROSSCOMPILING_EMULATOR)
