@@ -1,14 +1,238 @@
 // SPDX-License-Identifier: MIT
-// cuboid synth: not built yet (issue 2); says so instead of pretending.
+// cuboid synth: writes a synthetic recording (camera.json, frames, truth.jsonl) from a named scene.
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "app/commands.h"
+#include "io/camera_json.h"
+#include "io/netpbm.h"
+#include "io/truth_jsonl.h"
+#include "platform/sys.h"
+#include "synth/scene_generator.h"
 
 namespace cuboid::app {
+namespace {
 
-int runSynth(int /*argc*/, char** /*argv*/) {
-  std::fprintf(stderr, "cuboid synth: not implemented in this build yet (issue 2)\n");
-  return kExitUsage;
+constexpr int kMaxFrames = 100000;  // six-digit frame numbers (../shared/RECORDING.md)
+
+void printSynthUsage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: cuboid synth --scene NAME --frames N --seed S --out DIR [--first K] [--force]\n"
+               "\n"
+               "Renders a synthetic D435-like recording (../shared/RECORDING.md): camera.json,\n"
+               "NNNNNN.color.ppm (640x360), NNNNNN.depth.pgm (848x480 Z16, 1 mm) and truth.jsonl.\n"
+               "Each frame is an independent random scene drawn from (seed, frame number); the\n"
+               "same command writes the same bytes.\n"
+               "\n"
+               "options:\n"
+               "  --scene NAME  scene difficulty (below)\n"
+               "  --frames N    number of frames, 1..%d\n"
+               "  --seed S      unsigned 64-bit seed\n"
+               "  --out DIR     output directory (created; parents too)\n"
+               "  --first K     number of the first frame (default 0)\n"
+               "  --force       write into a non-empty DIR: its camera.json, truth.jsonl and\n"
+               "                NNNNNN.color.ppm/.depth.pgm files are removed first\n"
+               "\n"
+               "scenes:\n",
+               kMaxFrames);
+  for (const synth::SceneSpec& s : synth::builtinScenes()) std::fprintf(out, "  %-12s %s\n", s.name, s.summary);
+  std::fprintf(out,
+               "\n"
+               "Every scene: bricks of the configured classes lie flat at random yaw; the camera\n"
+               "is a drone (altitude and tilt from nadir per scene, random yaw and roll). Depth\n"
+               "has z^2 noise (0.08 px subpixel, 50 mm baseline), occlusion bands, dropouts and\n"
+               "0 below 0.17 m; colour has noise, a light gradient, white balance and 2x2\n"
+               "supersampled edges. truth.jsonl: top-face centres in the depth camera frame.\n");
+}
+
+bool parseUnsigned(const char* text, std::uint64_t maxValue, std::uint64_t* out) {
+  if (text == nullptr || *text == '\0' || *text == '-' || *text == '+') return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || v > maxValue) return false;
+  *out = v;
+  return true;
+}
+
+/// mkdir -p. Returns 0 or -errno of the first failure.
+int makeDirs(const std::string& path) {
+  for (std::size_t i = 1; i <= path.size(); ++i) {
+    if (i < path.size() && path[i] != '/') continue;
+    const int rc = posixSys().mkdir(path.substr(0, i).c_str());
+    if (rc != 0 && rc != -EEXIST) return rc;
+  }
+  return 0;
+}
+
+/// A name this command writes: camera.json, truth.jsonl, NNNNNN.color.ppm, NNNNNN.depth.pgm.
+bool isRecordingFile(const char* name) {
+  if (std::strcmp(name, "camera.json") == 0 || std::strcmp(name, "truth.jsonl") == 0) return true;
+  for (int i = 0; i < 6; ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  return std::strcmp(name + 6, ".color.ppm") == 0 || std::strcmp(name + 6, ".depth.pgm") == 0;
+}
+
+struct DirListing {
+  int entries = 0;
+  std::vector<std::string> recordingFiles;
+};
+
+void collectEntry(const char* name, void* ctx) {
+  auto* listing = static_cast<DirListing*>(ctx);
+  ++listing->entries;
+  if (isRecordingFile(name)) listing->recordingFiles.emplace_back(name);
+}
+
+int writeFile(const std::string& path, const void* data, std::size_t size) {
+  const int rc = writeWholeFile(posixSys(), path.c_str(), data, size);
+  if (rc != 0) std::fprintf(stderr, "cuboid synth: %s: write failed: %s\n", path.c_str(), std::strerror(-rc));
+  return rc;
+}
+
+}  // namespace
+
+int runSynth(int argc, char** argv) {
+  // Step 1: options. Every problem is a usage error (exit 2) that names the option.
+  const char* sceneName = nullptr;
+  const char* outDir = nullptr;
+  std::uint64_t frames = 0, seed = 0, first = 0;
+  bool haveFrames = false, haveSeed = false, force = false;
+  for (int i = 1; i < argc; ++i) {
+    const char* arg = argv[i];
+    if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) {
+      printSynthUsage(stdout);
+      return kExitOk;
+    }
+    if (std::strcmp(arg, "--force") == 0) {
+      force = true;
+      continue;
+    }
+    const bool takesValue = std::strcmp(arg, "--scene") == 0 || std::strcmp(arg, "--frames") == 0 ||
+                            std::strcmp(arg, "--seed") == 0 || std::strcmp(arg, "--out") == 0 ||
+                            std::strcmp(arg, "--first") == 0;
+    if (!takesValue) {
+      std::fprintf(stderr, "cuboid synth: unknown option \"%s\" (see cuboid synth --help)\n", arg);
+      return kExitUsage;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "cuboid synth: %s needs a value\n", arg);
+      return kExitUsage;
+    }
+    const char* value = argv[++i];
+    if (std::strcmp(arg, "--scene") == 0) {
+      sceneName = value;
+    } else if (std::strcmp(arg, "--out") == 0) {
+      outDir = value;
+    } else if (std::strcmp(arg, "--frames") == 0) {
+      if (!parseUnsigned(value, kMaxFrames, &frames) || frames == 0) {
+        std::fprintf(stderr, "cuboid synth: --frames \"%s\" is not a number in 1..%d\n", value, kMaxFrames);
+        return kExitUsage;
+      }
+      haveFrames = true;
+    } else if (std::strcmp(arg, "--seed") == 0) {
+      if (!parseUnsigned(value, UINT64_MAX, &seed)) {
+        std::fprintf(stderr, "cuboid synth: --seed \"%s\" is not an unsigned 64-bit number\n", value);
+        return kExitUsage;
+      }
+      haveSeed = true;
+    } else {
+      if (!parseUnsigned(value, kMaxFrames - 1, &first)) {
+        std::fprintf(stderr, "cuboid synth: --first \"%s\" is not a number in 0..%d\n", value, kMaxFrames - 1);
+        return kExitUsage;
+      }
+    }
+  }
+  const char* missing = sceneName == nullptr ? "--scene" : !haveFrames ? "--frames" : !haveSeed ? "--seed"
+                        : outDir == nullptr ? "--out" : nullptr;
+  if (missing != nullptr) {
+    std::fprintf(stderr, "cuboid synth: missing %s (see cuboid synth --help)\n", missing);
+    return kExitUsage;
+  }
+  const synth::SceneSpec* spec = synth::findScene(sceneName);
+  if (spec == nullptr) {
+    std::fprintf(stderr, "cuboid synth: unknown scene \"%s\"; scenes:", sceneName);
+    for (const synth::SceneSpec& s : synth::builtinScenes()) std::fprintf(stderr, " %s", s.name);
+    std::fprintf(stderr, "\n");
+    return kExitUsage;
+  }
+  if (first + frames > static_cast<std::uint64_t>(kMaxFrames)) {
+    std::fprintf(stderr, "cuboid synth: --first %llu + --frames %llu passes frame %d (six digits)\n",
+                 static_cast<unsigned long long>(first), static_cast<unsigned long long>(frames), kMaxFrames - 1);
+    return kExitUsage;
+  }
+
+  // Step 2: the output directory: created, or empty, or cleared of recording files with
+  // --force (other files are left alone, so a typo cannot wipe unrelated data).
+  const std::string dir = outDir;
+  if (const int rc = makeDirs(dir); rc != 0) {
+    std::fprintf(stderr, "cuboid synth: cannot create %s: %s\n", dir.c_str(), std::strerror(-rc));
+    return kExitBadInput;
+  }
+  DirListing listing;
+  if (const int rc = posixSys().listDir(dir.c_str(), collectEntry, &listing); rc != 0) {
+    std::fprintf(stderr, "cuboid synth: cannot list %s: %s\n", dir.c_str(), std::strerror(-rc));
+    return kExitBadInput;
+  }
+  if (listing.entries > 0) {
+    if (!force) {
+      std::fprintf(stderr, "cuboid synth: %s is not empty (%d entries); use --force to overwrite\n", dir.c_str(),
+                   listing.entries);
+      return kExitBadInput;
+    }
+    for (const std::string& name : listing.recordingFiles) {
+      const std::string path = dir + "/" + name;
+      if (std::remove(path.c_str()) != 0) {
+        std::fprintf(stderr, "cuboid synth: cannot remove %s: %s\n", path.c_str(), std::strerror(errno));
+        return kExitBadInput;
+      }
+    }
+  }
+
+  // Step 3: camera.json, then each frame's pair, then truth.jsonl (all frames' lines).
+  synth::SceneGenerator generator(*spec, seed);
+  const std::string cameraJson = io::writeCameraJson(generator.calibration());
+  if (writeFile(dir + "/camera.json", cameraJson.data(), cameraJson.size()) != 0) return kExitBadInput;
+  Image<Rgb8> color(synth::kColorWidth, synth::kColorHeight);
+  Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
+  std::vector<unsigned char> ppm(io::ppmEncodedSize(synth::kColorWidth, synth::kColorHeight));
+  std::vector<unsigned char> pgm(io::pgm16EncodedSize(synth::kDepthWidth, synth::kDepthHeight));
+  std::string truthText;
+  io::TruthFrame truth;
+  int bricks = 0, visible = 0;
+  for (std::uint64_t k = 0; k < frames; ++k) {
+    const auto number = static_cast<std::uint32_t>(first + k);
+    if (Status st = generator.render(number, color.view(), depth.view(), truth); !st.isOk()) {
+      std::fprintf(stderr, "cuboid synth: frame %u: %s\n", number, st.message());
+      return kExitBadInput;
+    }
+    const std::size_t ppmBytes = io::encodePpm(color.view().asConst(), MutableByteSpan(ppm.data(), ppm.size()));
+    const std::size_t pgmBytes = io::encodePgm16(depth.view().asConst(), MutableByteSpan(pgm.data(), pgm.size()));
+    if (ppmBytes == 0 || pgmBytes == 0) {
+      std::fprintf(stderr, "cuboid synth: frame %u: encoding failed\n", number);
+      return kExitBadInput;
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "/%06u.color.ppm", number);
+    if (writeFile(dir + name, ppm.data(), ppmBytes) != 0) return kExitBadInput;
+    std::snprintf(name, sizeof(name), "/%06u.depth.pgm", number);
+    if (writeFile(dir + name, pgm.data(), pgmBytes) != 0) return kExitBadInput;
+    truthText += io::writeTruthLine(truth);
+    for (const io::TruthBrick& b : truth.bricks) {
+      ++bricks;
+      visible += b.visible ? 1 : 0;
+    }
+  }
+  if (writeFile(dir + "/truth.jsonl", truthText.data(), truthText.size()) != 0) return kExitBadInput;
+  std::fprintf(stderr, "cuboid synth: wrote %llu frames of scene %s (seed %llu) to %s: %d bricks, %d visible\n",
+               static_cast<unsigned long long>(frames), spec->name, static_cast<unsigned long long>(seed), dir.c_str(),
+               bricks, visible);
+  return kExitOk;
 }
 
 }  // namespace cuboid::app

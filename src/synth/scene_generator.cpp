@@ -656,7 +656,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
   }
 
   // Step 8: truth. Every brick's top-face centre in the depth frame. Visible = a 9 x 5 grid
-  // on the top face (1 mm inside its edges) projects inside both images, within the depth
+  // on the top face (corners and edges included) projects inside both images, within the depth
   // range, and each sample's ray from both cameras reaches it before any other box.
   truth.frame = frameIndex;
   truth.bricks.clear();
@@ -680,7 +680,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     bool visible = true;
     for (int gy = 0; gy < 5 && visible; ++gy) {
       for (int gx = 0; gx < 9 && visible; ++gx) {
-        const Vector3d local{(b.box.half.x() - 0.001) * (gx / 4.0 - 1), (b.box.half.y() - 0.001) * (gy / 2.0 - 1),
+        const Vector3d local{b.box.half.x() * (gx / 4.0 - 1), b.box.half.y() * (gy / 2.0 - 1),
                              b.box.half.z()};
         const Vector3d sample = b.box.toWorld(local);
         const Pose* poses[2] = {&scene.depthCam, &scene.colorCam};
@@ -709,6 +709,13 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
       bi.level = b.level;
       bi.topHeightM = top.z();
       bi.magnet = b.magnet;
+      bi.lengthM = 2 * b.box.half.x(), bi.widthM = 2 * b.box.half.y(), bi.heightM = 2 * b.box.half.z();
+      for (int corner = 0; corner < 4; ++corner) {
+        const Vector3d local{(corner & 1) ? b.box.half.x() : -b.box.half.x(), (corner & 2) ? b.box.half.y() : -b.box.half.y(),
+                             b.box.half.z()};
+        const Vector3d pc = scene.depthCam.toCamera(b.box.toWorld(local));
+        for (int k = 0; k < 3; ++k) bi.topCorners[corner][k] = pc[k];
+      }
       info->bricks.push_back(bi);
     }
   }
