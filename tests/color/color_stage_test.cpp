@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "alloc_guard.h"
 #include "color_test_util.h"
@@ -71,6 +73,296 @@ TEST(ColorStage, ProcessNeverAllocates) {
   });
   EXPECT_EQ(n, 0u);
   EXPECT_EQ(stage.process(f, stats).size(), 2u);
+}
+
+}  // namespace
+}  // namespace cuboid
+
+namespace cuboid {
+namespace {
+
+Span<const Candidate> runOnce(ColorStage& stage, const Image<Rgb8>& img, FrameStats& stats) {
+  return stage.process(test::rgbFrame(img), stats);
+}
+
+TEST(ColorStage, AllOneColourFrame) {
+  Image<Rgb8> img(64, 48);
+  test::fill(img, kBlue);
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 64, 48).isOk());
+  FrameStats stats;
+  const Span<const Candidate> c = runOnce(stage, img, stats);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].classId, 2);
+  EXPECT_EQ(c[0].areaPx, 64 * 48);
+  EXPECT_EQ(c[0].bbox[2], 63);
+  EXPECT_EQ(c[0].roi[0], 0);
+  EXPECT_EQ(c[0].roi[3], 47);
+  EXPECT_FLOAT_EQ(c[0].rect.lengthPx, 64);
+  EXPECT_FLOAT_EQ(c[0].rect.widthPx, 48);
+  EXPECT_EQ(c[0].polygonVertices, 4);
+  // A grey frame: nothing at all.
+  test::fill(img, kGrey);
+  FrameStats s2;
+  EXPECT_EQ(runOnce(stage, img, s2).size(), 0u);
+  EXPECT_EQ(s2.get(Counter::ColorComponents), 0u);
+}
+
+TEST(ColorStage, NoiseFrameIsHandledAndDeterministic) {
+  Image<Rgb8> img(160, 120);
+  test::SplitMix64 rng(42);
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x)
+      img.at(x, y) = Rgb8{static_cast<std::uint8_t>(rng.below(256)), static_cast<std::uint8_t>(rng.below(256)),
+                          static_cast<std::uint8_t>(rng.below(256))};
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 3;
+  ASSERT_TRUE(stage.configure(cfg, 160, 120).isOk());
+  FrameStats a, b;
+  const Span<const Candidate> once = runOnce(stage, img, a);
+  const std::vector<Candidate> first(once.begin(), once.end());
+  const Span<const Candidate> second = runOnce(stage, img, b);
+  EXPECT_GT(b.get(Counter::ColorComponents), 100u);
+  EXPECT_GT(b.get(Counter::SmallRegions), 100u);
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    EXPECT_EQ(first[i].componentId, second[i].componentId);
+    EXPECT_EQ(first[i].rect.cx, second[i].rect.cx);
+    EXPECT_GE(first[i].areaPx, 3);
+    EXPECT_LE(first[i].polygonVertices, cfg.color.maxPolygonVertices);
+    if (i > 0) {
+      EXPECT_GE(first[i - 1].areaPx, first[i].areaPx);
+    }
+  }
+}
+
+TEST(ColorStage, OneByOneImage) {
+  Image<Rgb8> img(1, 1);
+  img.at(0, 0) = kRed;
+  Config cfg = Config::defaults();
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(cfg, 1, 1).isOk());
+  FrameStats s;
+  EXPECT_EQ(runOnce(stage, img, s).size(), 0u);  // below minAreaPx
+  EXPECT_EQ(s.get(Counter::SmallRegions), 1u);
+  cfg.color.minAreaPx = 1;
+  ASSERT_TRUE(stage.configure(cfg, 1, 1).isOk());
+  FrameStats s2;
+  const Span<const Candidate> c = runOnce(stage, img, s2);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_FLOAT_EQ(c[0].rect.lengthPx, 1);
+  EXPECT_FLOAT_EQ(c[0].rect.cx, 0);
+  EXPECT_EQ(c[0].roi[0], 0);
+  EXPECT_EQ(c[0].roi[2], 0);
+  EXPECT_EQ(c[0].polygonVertices, 1);
+}
+
+TEST(ColorStage, GrassTextureIsDropped) {
+  // A green comb (grass blades on a strip) next to a clean blue brick.
+  Image<Rgb8> img(120, 60);
+  test::fill(img, kGrey);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 60; ++x)
+      if (y >= 32 || (x % 5 < 2 && y >= 4 + (x * 7) % 11)) img.at(x, y) = kGreen;
+  test::paintRotatedRect(img, 90, 30, 40, 14, 0.2, kBlue);
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 120, 60).isOk());
+  FrameStats s;
+  const Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_EQ(s.get(Counter::TexturedRegions), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].classId, 2);
+}
+
+TEST(ColorStage, SameClassFragmentIsVotedOut) {
+  Image<Rgb8> img(160, 100);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 60, 50, 60, 20, 0.0, kRed);
+  test::paintRotatedRect(img, 96, 50, 8, 12, 0.0, kRed);  // 2 px gap: inside the big one's roi
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
+  FrameStats s;
+  Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_EQ(s.get(Counter::Candidates), 2u);
+  EXPECT_EQ(s.get(Counter::VotedOut), 1u);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_GT(c[0].areaPx, 1000);
+  // With the threshold at 100 % nothing is voted out.
+  cfg.color.voteMaxOverlap = 1.0f;
+  ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
+  FrameStats s2;
+  c = runOnce(stage, img, s2);
+  EXPECT_EQ(c.size(), 2u);
+  EXPECT_EQ(s2.get(Counter::VotedOut), 0u);
+}
+
+TEST(ColorStage, OtherClassNeighbourSurvivesButInnerFragmentDoesNot) {
+  Image<Rgb8> img(200, 100);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 60, 50, 80, 30, 0.0, kRed);
+  test::paintRotatedRect(img, 60, 50, 12, 12, 0.0, kOrange);   // a plate of another hue inside
+  test::paintRotatedRect(img, 60, 76, 40, 20, 0.0, kBlue);     // touching below: a real brick
+  test::paintRotatedRect(img, 150, 50, 40, 20, 0.8, kGreen);   // far away
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  ASSERT_TRUE(stage.configure(cfg, 200, 100).isOk());
+  FrameStats s;
+  const Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_EQ(s.get(Counter::Candidates), 4u);
+  EXPECT_EQ(s.get(Counter::VotedOut), 1u);
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].classId, 0);  // red, largest
+  bool blue = false, green = false;
+  for (const Candidate& k : c) {
+    blue = blue || k.classId == 2;
+    green = green || k.classId == 1;
+    EXPECT_NE(k.classId, 3);  // the orange plate was voted out
+  }
+  EXPECT_TRUE(blue);
+  EXPECT_TRUE(green);
+}
+
+// n bricks of decreasing size in a row.
+Image<Rgb8> brickRow(int n) {
+  Image<Rgb8> img(40 * n, 60);
+  test::fill(img, kGrey);
+  for (int i = 0; i < n; ++i) test::paintRotatedRect(img, 20 + 40 * i, 30, 30 - i, 12, 0.0, kRed);
+  return img;
+}
+
+TEST(ColorStage, CandidateCapacityReachedExactly) {
+  const Image<Rgb8> img = brickRow(5);
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  cfg.capacities.maxCandidates = 5;
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(cfg, img.width(), img.height()).isOk());
+  FrameStats s;
+  EXPECT_EQ(runOnce(stage, img, s).size(), 5u);
+  EXPECT_EQ(s.get(Counter::DroppedRegions), 0u);
+  cfg.capacities.maxCandidates = 4;
+  ASSERT_TRUE(stage.configure(cfg, img.width(), img.height()).isOk());
+  FrameStats s2;
+  const Span<const Candidate> c = runOnce(stage, img, s2);
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(s2.get(Counter::DroppedRegions), 1u);
+  for (const Candidate& k : c) EXPECT_LT(k.bbox[0], 160);  // the smallest (right-most) went
+}
+
+TEST(ColorStage, ComponentCapacityReachedExactly) {
+  const Image<Rgb8> img = brickRow(5);
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  cfg.capacities.maxComponents = 5;
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(cfg, img.width(), img.height()).isOk());
+  FrameStats s;
+  EXPECT_EQ(runOnce(stage, img, s).size(), 5u);
+  EXPECT_EQ(s.get(Counter::DroppedComponents), 0u);
+  cfg.capacities.maxComponents = 4;
+  ASSERT_TRUE(stage.configure(cfg, img.width(), img.height()).isOk());
+  FrameStats s2;
+  EXPECT_EQ(runOnce(stage, img, s2).size(), 4u);
+  EXPECT_EQ(s2.get(Counter::DroppedComponents), 1u);
+  EXPECT_EQ(s2.get(Counter::ColorComponents), 5u);
+}
+
+TEST(ColorStage, ContourCapacityReachedExactly) {
+  Image<Rgb8> img(40, 30);
+  test::fill(img, kGrey);
+  for (int y = 5; y < 15; ++y)
+    for (int x = 5; x < 25; ++x) img.at(x, y) = kRed;  // 20 x 10: 2 (20 + 10) - 4 = 56 points
+  Config cfg = Config::defaults();
+  cfg.capacities.maxContourPoints = 56;
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(cfg, 40, 30).isOk());
+  FrameStats s;
+  EXPECT_EQ(runOnce(stage, img, s).size(), 1u);
+  EXPECT_EQ(s.get(Counter::TruncatedContours), 0u);
+  cfg.capacities.maxContourPoints = 55;
+  ASSERT_TRUE(stage.configure(cfg, 40, 30).isOk());
+  FrameStats s2;
+  EXPECT_EQ(runOnce(stage, img, s2).size(), 0u);
+  EXPECT_EQ(s2.get(Counter::TruncatedContours), 1u);
+}
+
+TEST(ColorStage, YuyvGivesTheSameResultAsItsRgb) {
+  const int w = 96, h = 64;
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w * 2 * h));
+  test::SplitMix64 rng(3);
+  // Blocks of saturated chroma on a neutral background, plus luma noise.
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; x += 2) {
+      std::uint8_t* p = &bytes[static_cast<std::size_t>(y * w * 2 + x * 2)];
+      const int block = (x / 24) + 4 * (y / 32);
+      const int u = block % 3 == 0 ? 90 : (block % 3 == 1 ? 200 : 128);
+      const int v = block % 2 == 0 ? 220 : 110;
+      p[0] = static_cast<std::uint8_t>(80 + rng.below(60));
+      p[1] = static_cast<std::uint8_t>(u);
+      p[2] = static_cast<std::uint8_t>(80 + rng.below(60));
+      p[3] = static_cast<std::uint8_t>(v);
+    }
+  }
+  Frame fy;
+  fy.colorFormat = ColorFormat::Yuyv;
+  fy.yuyv = ImageView<const std::uint8_t>{w, h, static_cast<std::size_t>(w * 2), bytes.data()};
+  Image<Rgb8> rgb(w, h);
+  convertYuyvToRgb(fy.yuyv, rgb.view());
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 10;
+  ColorStage a, b;
+  ASSERT_TRUE(a.configure(cfg, w, h).isOk());
+  ASSERT_TRUE(b.configure(cfg, w, h).isOk());
+  FrameStats sa, sb;
+  const Span<const Candidate> ca = a.process(fy, sa);
+  const Span<const Candidate> cb = b.process(test::rgbFrame(rgb), sb);
+  int labelled = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      ASSERT_EQ(a.classMap().at(x, y), b.classMap().at(x, y)) << x << "," << y;
+      labelled += a.classMap().at(x, y) != 0;
+    }
+  }
+  EXPECT_GT(labelled, 500);
+  ASSERT_EQ(ca.size(), cb.size());
+  for (std::size_t i = 0; i < ca.size(); ++i) EXPECT_EQ(ca[i].areaPx, cb[i].areaPx);
+  // An odd-width YUYV frame is refused, not read past its rows.
+  fy.yuyv.width = w - 1;
+  FrameStats sc;
+  EXPECT_EQ(a.process(fy, sc).size(), 0u);
+}
+
+TEST(ColorStage, WrongSizeFrameGivesNothing) {
+  Image<Rgb8> img(50, 40);
+  test::fill(img, kRed);
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 64, 48).isOk());
+  FrameStats s;
+  EXPECT_EQ(runOnce(stage, img, s).size(), 0u);
+  EXPECT_EQ(stage.classMap().at(10, 10), 0);
+  EXPECT_EQ(stage.componentMap().at(10, 10), -1);
+  Frame empty;
+  EXPECT_EQ(stage.process(empty, s).size(), 0u);
+  ColorStage unconfigured;
+  EXPECT_EQ(unconfigured.process(test::rgbFrame(img), s).size(), 0u);
+}
+
+TEST(ColorStage, ConfigureNamesTheBadField) {
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.maxPolygonVertices = 2;
+  Status st = stage.configure(cfg, 64, 48);
+  EXPECT_EQ(st.code(), Errc::OutOfRange);
+  EXPECT_NE(std::string(st.message()).find("color.maxPolygonVertices"), std::string::npos);
+  cfg = Config::defaults();
+  cfg.capacities.maxContourPoints = 4;
+  st = stage.configure(cfg, 64, 48);
+  EXPECT_NE(std::string(st.message()).find("capacities.maxContourPoints"), std::string::npos);
+  EXPECT_EQ(stage.configure(Config::defaults(), 0, 48).code(), Errc::InvalidArgument);
 }
 
 }  // namespace
