@@ -9,6 +9,11 @@ namespace cuboid {
 namespace {
 
 constexpr std::uint8_t kFree = 0xFF;
+// Outline quantile: robust to single stray points; corrected exactly for uniform sampling.
+constexpr float kOutlineQuantile = 0.01f;
+// A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
+// this many sigma outside the edge (solved numerically for side/sigma around 10).
+constexpr float kEdgeBlurSigmas = 0.9f;
 
 std::uint64_t mixSeed(std::uint64_t seed, std::uint64_t salt) {
   SplitMix64 g(seed ^ (salt * 0x9E3779B97F4A7C15ULL));
@@ -432,20 +437,80 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
   const float kh = static_cast<float>(level) * dims.heightM;
   const float medNoise = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + 0.25f * sigma;
 
-  // Step 10c: outline in the ground plane: hull -> minimum-area rectangle.
+  // Step 10c: outline in the ground plane. The minimum-area rectangle of the convex hull
+  // gives the orientation; its extents come from quantiles of the points along those
+  // axes, because noise along the viewing ray pushes a few points outwards and the hull
+  // follows every one of them. For a uniformly sampled side of length s the q-quantiles
+  // lie q*s inside, so (Q(1-q) - Q(q)) / (1 - 2q) is the length, and their midpoint the
+  // centre (symmetric, so perspective density changes hardly move it).
+  // Only points near the top's height enter the outline: side-face points low in the
+  // height band survive the band test only when noise moved them up, which is also
+  // towards the camera, i.e. outwards; they would widen the outline of slanted views.
   flat_.clear();
   for (std::size_t k = begin; k < end; ++k) {
-    const Point3f& p = points_[order_[k]];
-    flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
+    const std::uint32_t i = order_[k];
+    const Point3f& p = points_[i];
+    if (heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(p.z))
+      flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
   }
+  if (flat_.size() < static_cast<std::size_t>(params_.minClusterPoints)) {
+    flat_.clear();
+    for (std::size_t k = begin; k < end; ++k) {
+      const Point3f& p = points_[order_[k]];
+      flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
+    }
+  }
+  const std::size_t fn = flat_.size();
+  // convexHull sorts flat_ in place; the quantiles below do not need the original order.
   const std::size_t hn = convexHull(flat_.span(), Span<Point2f>(hull_.data(), hull_.capacity()));
   OrientedRect rect;
   const bool haveRect = minAreaRect(Span<const Point2f>(hull_.data(), hn), &rect);
+  const float hullArea = polygonArea(Span<const Point2f>(hull_.data(), hn));
+  if (haveRect) {
+    const float ux = std::cos(rect.angleRad), uy = std::sin(rect.angleRad);
+    const float q = std::max(kOutlineQuantile, 2.0f / static_cast<float>(fn));
+    const auto lo = static_cast<std::size_t>(q * static_cast<float>(fn - 1));
+    const std::size_t hi = fn - 1 - lo;
+    float ext[2][2];
+    for (int axis = 0; axis < 2; ++axis) {
+      scratch_.clear();
+      for (const Point2f& p : flat_) scratch_.push(axis == 0 ? p.x * ux + p.y * uy : -p.x * uy + p.y * ux);
+      float* a = scratch_.data();
+      std::nth_element(a, a + lo, a + fn);
+      ext[axis][0] = a[lo];
+      std::nth_element(a, a + hi, a + fn);
+      ext[axis][1] = a[hi];
+    }
+    const float scale = 1.0f / (1.0f - 2.0f * q);
+    const float mu = 0.5f * (ext[0][0] + ext[0][1]), mv = 0.5f * (ext[1][0] + ext[1][1]);
+    // Depth noise moves a point along its viewing ray c / c.z, so along a ground axis a the
+    // outline is blurred by sigma * |c.a| / c.z; each edge's quantile sits that much out.
+    float blur[2] = {0, 0};
+    {
+      double cx = 0, cy = 0, cz = 0;
+      for (std::size_t k = begin; k < end; ++k) {
+        const Point3f& p = points_[order_[k]];
+        cx += static_cast<double>(p.x);
+        cy += static_cast<double>(p.y);
+        cz += static_cast<double>(p.z);
+      }
+      const Point3f c{static_cast<float>(cx), static_cast<float>(cy), static_cast<float>(cz)};
+      for (int axis = 0; axis < 2; ++axis) {
+        const float au = axis == 0 ? ux : -uy, av = axis == 0 ? uy : ux;
+        const float along = std::fabs(au * dot3(e1_, c) + av * dot3(e2_, c)) / c.z;
+        blur[axis] = 2.0f * kEdgeBlurSigmas * sigma * along;
+      }
+    }
+    rect.lengthM = std::max(0.0f, (ext[0][1] - ext[0][0]) * scale - blur[0]);
+    rect.widthM = std::max(0.0f, (ext[1][1] - ext[1][0]) * scale - blur[1]);
+    rect.cx = mu * ux - mv * uy;
+    rect.cy = mu * uy + mv * ux;
+  }
   // Samples sit on a grid of spacing g, so the outermost ones lie about g/2 inside each
-  // edge: add g to the measured extents (and g/2 x perimeter to the area).
+  // edge: add g to the measured extents (and g/2 x perimeter to the hull area).
   const float g = static_cast<float>(stride_) * zc / static_cast<float>(calib.depth.fx);
   const float lengthM = rect.lengthM + g, widthM = rect.widthM + g;
-  const float area = polygonArea(Span<const Point2f>(hull_.data(), hn)) + 0.5f * g * 2.0f * (rect.lengthM + rect.widthM) + g * g;
+  const float area = hullArea + g * (rect.lengthM + rect.widthM) + g * g;
   if (slot >= 0) {
     debug_.lengthM[slot] = lengthM;
     debug_.widthM[slot] = widthM;
@@ -461,9 +526,10 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
     verdict(ClusterVerdict::Height);
     return;
   }
-  // Noise along the viewing ray spreads points sideways and inflates the outline, so the
-  // upper bounds get room for it (2 sigma each side).
-  const float inflate = 2.0f * params_.noiseSigmas * sigma;
+  // Noise along the viewing ray spreads points sideways: the quantile extents grow by
+  // about one sigma, the hull area by noiseSigmas sigma on every side.
+  const float inflate = sigma;
+  const float hullInflate = params_.noiseSigmas * sigma;
   const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM + g;
   const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM + g;
   if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
@@ -473,7 +539,7 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
     return;
   }
   const float nominal = dims.lengthM * dims.widthM;
-  const float areaHi = nominal * (1 + params_.areaToleranceFrac) + inflate * (dims.lengthM + dims.widthM);
+  const float areaHi = nominal * (1 + params_.areaToleranceFrac) + 2.0f * hullInflate * (dims.lengthM + dims.widthM);
   if (area < nominal * (1 - params_.areaToleranceFrac) || area > areaHi) {
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Area);

@@ -6,6 +6,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "alloc_guard.h"
 #include "synthetic_depth.h"
@@ -51,6 +54,13 @@ float distance(const float a[3], const Point3f& b) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+// True when all 8 corners of box i project inside the colour image (4 px margin).
+bool fullyInColour(const SynthScene& scene, std::size_t i) {
+  int roi[4];
+  scene.colorRoi(i, roi, 0.0f, 0);
+  return roi[0] >= 4 && roi[1] >= 4 && roi[2] <= scene.calib.color.width - 5 && roi[3] <= scene.calib.color.height - 5;
+}
+
 SynthScene sceneWithBrick(float cameraHeight, float pitch, SynthBox box) {
   SynthScene s;
   s.cameraHeightM = cameraHeight;
@@ -75,6 +85,322 @@ TEST(GeometryStage, ConfirmsRedBrickInSlantedView) {
   EXPECT_NEAR(d.heightM, 0.20f, 0.02f);
   EXPECT_NEAR(d.yawRad, 0.4f, 0.06f);
   EXPECT_GT(d.score, 0.3f);
+}
+
+
+// Centre error of verified tops against truth, by distance (issue 4: mean < 2 cm at <= 3 m).
+// Each configuration is a camera height and pitch; bricks of three classes at several yaws
+// and seeds stand where the optical axis meets the ground.
+TEST(GeometryStage, CentreErrorByDistance) {
+  struct View {
+    float height, pitch;
+  };
+  const View views[] = {{1.0f, 1.2f}, {1.5f, 0.9f}, {2.0f, 1.0f}, {2.5f, 0.9f}, {3.0f, 1.3f}};
+  const float lengths[3] = {0.30f, 0.60f, 1.20f};
+  for (const View& view : views) {
+    int tried = 0, confirmed = 0;
+    double sumError = 0, maxError = 0, sumRange = 0;
+    for (int cls = 0; cls < 3; ++cls) {
+      for (int k = 0; k < 4; ++k) {
+        SynthBox box;
+        box.classId = cls;
+        box.lengthM = lengths[cls];
+        box.yawRad = -1.2f + 0.7f * static_cast<float>(k);
+        box.a = 0.05f * static_cast<float>(k - 2);
+        SynthScene scene = sceneWithBrick(view.height, view.pitch, box);
+        scene.seed = static_cast<std::uint64_t>(100 + cls * 10 + k);
+        const RoiRun run = runScene(scene, 0);
+        if (!fullyInColour(scene, 0)) {
+          // The top is cut by the colour image border: it must not be confirmed.
+          EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "partial top confirmed";
+          continue;
+        }
+        ++tried;
+        if (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1) {
+          ADD_FAILURE() << "h=" << view.height << " pitch=" << view.pitch << " class " << cls << " k " << k << ": "
+                        << roiOutcomeName(run.outcome) << " verdict " << static_cast<int>(run.debug.verdicts[0])
+                        << " L " << run.debug.lengthM[0] << " W " << run.debug.widthM[0] << " H "
+                        << run.debug.heightM[0] << " clusters " << run.debug.clustersTested;
+          continue;
+        }
+        ++confirmed;
+        std::printf("  class %d yaw %+.2f: L %.3f W %.3f H %.3f score %.2f\n", cls, static_cast<double>(box.yawRad),
+                    static_cast<double>(run.detections[0].sizeM[0]), static_cast<double>(run.detections[0].sizeM[1]),
+                    static_cast<double>(run.detections[0].heightM), static_cast<double>(run.detections[0].score));
+        const Point3f truth = scene.topCenter(0);
+        const double err = distance(run.detections[0].centerM, truth);
+        sumError += err;
+        maxError = std::max(maxError, err);
+        sumRange += std::sqrt(static_cast<double>(truth.x * truth.x + truth.y * truth.y + truth.z * truth.z));
+      }
+    }
+    ASSERT_GT(confirmed, 0);
+    const double mean = sumError / confirmed;
+    std::printf("[ centre ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m\n", sumRange / confirmed,
+                confirmed, tried, mean, maxError);
+    EXPECT_LT(mean, 0.02);
+  }
+}
+
+TEST(GeometryStage, RejectsFlatPlateOfBrickColour) {
+  SynthBox plate;
+  plate.heightM = 0.01f;
+  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, plate);
+  const RoiRun run = runScene(scene, 0, 0);
+  EXPECT_NE(run.outcome, RoiOutcome::Confirmed);
+  EXPECT_TRUE(run.detections.empty());
+}
+
+TEST(GeometryStage, RejectsBoxesOfWrongSize) {
+  const struct {
+    float length, width, height;
+  } wrong[] = {{0.45f, 0.20f, 0.20f}, {0.30f, 0.32f, 0.20f}, {0.30f, 0.20f, 0.30f}, {0.16f, 0.16f, 0.20f},
+               {0.30f, 0.20f, 0.12f}};
+  for (const auto& w : wrong) {
+    SynthBox box;
+    box.lengthM = std::max(w.length, w.width);
+    box.widthM = std::min(w.length, w.width);
+    box.heightM = w.height;
+    box.yawRad = 0.3f;
+    const SynthScene scene = sceneWithBrick(1.6f, 1.0f, box);
+    const RoiRun run = runScene(scene, 0, 0);
+    EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << w.length << " x " << w.width << " x " << w.height;
+  }
+}
+
+TEST(GeometryStage, ConfirmsBrickOnBrick) {
+  SynthScene scene;
+  scene.cameraHeightM = 1.8f;
+  scene.pitchRad = 1.1f;
+  SynthBox lower;
+  lower.classId = 1;
+  lower.lengthM = 0.6f;
+  lower.b = scene.axisB();
+  SynthBox upper;
+  upper.b = scene.axisB();
+  upper.baseM = 0.2f;
+  upper.yawRad = 0.2f;
+  scene.boxes = {lower, upper};
+  const RoiRun run = runScene(scene, 1);
+  ASSERT_EQ(run.outcome, RoiOutcome::Confirmed) << roiOutcomeName(run.outcome);
+  ASSERT_EQ(run.detections.size(), 1u);
+  EXPECT_NEAR(run.detections[0].heightM, 0.40f, 0.03f);
+  EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(1)), 0.02f);
+}
+
+TEST(GeometryStage, UsesFrameGroundWhenRoiHasNone) {
+  // Close nadir view of a long brick; the ground around it gives no depth inside the
+  // ROI (dark or shiny ground), so only the frame's ground can tell the height.
+  SynthBox blue;
+  blue.classId = 2;
+  blue.lengthM = 1.2f;
+  SynthScene scene = sceneWithBrick(1.4f, 1.5707f, blue);
+  Image<std::uint16_t> depth;
+  Image<std::uint8_t> labels;
+  scene.renderDepth(depth, &labels);
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
+  FrameStats stats;
+  RoiRequest req;
+  req.classId = 2;
+  scene.colorRoi(0, req.colorRoi);
+  const PixelBox box = stage.registration().colorRoiToDepthBox(req.colorRoi, 0.15f, 8.0f);
+  for (int v = box.y0; v <= box.y1; ++v)
+    for (int u = box.x0; u <= box.x1; ++u)
+      if (labels.at(u, v) == 1) depth.at(u, v) = 0;
+  stage.beginFrame(depth.view().asConst(), stats);
+  ASSERT_NE(stage.frameGround(), nullptr);
+  FixedVector<Detection> out(4);
+  const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
+  ASSERT_EQ(outcome, RoiOutcome::Confirmed) << roiOutcomeName(outcome);
+  EXPECT_EQ(stage.lastRoi().groundSource, GroundSource::Frame);
+  EXPECT_EQ(stats.get(Counter::FrameGroundFallback), 1u);
+  EXPECT_LT(distance(out[0].centerM, scene.topCenter(0)), 0.02f);
+
+  // Without a frame ground the same ROI has nothing to stand on.
+  GeometryStage blind;
+  ASSERT_TRUE(blind.configure(Config::defaults(), scene.calib).isOk());
+  Image<std::uint16_t> empty(depth.width(), depth.height());
+  blind.beginFrame(empty.view().asConst(), stats);
+  EXPECT_EQ(blind.frameGround(), nullptr);
+  out.clear();
+  EXPECT_NE(blind.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
+}
+
+TEST(GeometryStage, RejectsTopCutByImageBorder) {
+  SynthBox green;
+  green.classId = 1;
+  green.lengthM = 0.6f;
+  SynthScene scene = sceneWithBrick(1.2f, 1.2f, green);
+  // Slide the brick until its top crosses the left border of both images.
+  scene.boxes[0].a = -0.62f;
+  const RoiRun run = runScene(scene, 0);
+  EXPECT_NE(run.outcome, RoiOutcome::Confirmed);
+  EXPECT_TRUE(run.detections.empty());
+}
+
+TEST(GeometryStage, DegenerateInputNeverConfirms) {
+  const CameraCalibration calib = test::d435Calibration();
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), calib).isOk());
+  FrameStats stats;
+  FixedVector<Detection> out(4);
+  RoiRequest req;
+  req.classId = 0;
+  req.colorRoi[0] = 100;
+  req.colorRoi[1] = 100;
+  req.colorRoi[2] = 200;
+  req.colorRoi[3] = 200;
+  Image<std::uint16_t> zeros(calib.depth.width, calib.depth.height);
+  stage.beginFrame(zeros.view().asConst(), stats);
+  EXPECT_EQ(stage.frameGround(), nullptr);
+  EXPECT_EQ(stage.verify(req, zeros.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  // Wrong image size, empty view, bad class, inverted and off-image boxes.
+  Image<std::uint16_t> small(10, 10);
+  EXPECT_EQ(stage.verify(req, small.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  EXPECT_EQ(stage.verify(req, ImageView<const std::uint16_t>{}, out, stats), RoiOutcome::NoDepth);
+  RoiRequest bad = req;
+  bad.classId = 7;
+  EXPECT_EQ(stage.verify(bad, zeros.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  bad = req;
+  bad.colorRoi[2] = 50;
+  EXPECT_EQ(stage.verify(bad, zeros.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  bad = req;
+  bad.colorRoi[0] = 5000;
+  bad.colorRoi[2] = 6000;
+  EXPECT_EQ(stage.verify(bad, zeros.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  // A constant-depth wall one pixel wide: collinear points.
+  Image<std::uint16_t> line(calib.depth.width, calib.depth.height);
+  for (int v = 0; v < line.height(); ++v) line.at(424, v) = 2000;
+  stage.beginFrame(line.view().asConst(), stats);
+  EXPECT_EQ(stage.frameGround(), nullptr);
+  req.colorRoi[0] = 0;
+  req.colorRoi[2] = 639;
+  req.colorRoi[1] = 0;
+  req.colorRoi[3] = 359;
+  EXPECT_NE(stage.verify(req, line.view().asConst(), out, stats), RoiOutcome::Confirmed);
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(GeometryStage, TooCloseIsReportedAsSuch) {
+  SynthBox red;
+  const SynthScene scene = sceneWithBrick(0.45f, 1.5707f, red);
+  const RoiRun run = runScene(scene, 0);
+  EXPECT_EQ(run.outcome, RoiOutcome::TooClose);
+  EXPECT_EQ(run.stats.get(Counter::TooClose), 1u);
+}
+
+TEST(GeometryStage, ConfigureRejectsBadCalibration) {
+  CameraCalibration calib = test::d435Calibration();
+  calib.depth.fx = std::nan("");
+  GeometryStage stage;
+  const Status st = stage.configure(Config::defaults(), calib);
+  EXPECT_FALSE(st.isOk());
+  EXPECT_NE(std::string(st.message()).find("depth.fx"), std::string::npos) << st.message();
+  Config config = Config::defaults();
+  config.geometry.noiseSigmas = -1;
+  const Status st2 = stage.configure(config, test::d435Calibration());
+  EXPECT_NE(std::string(st2.message()).find("geometry.noiseSigmas"), std::string::npos) << st2.message();
+}
+
+TEST(GeometryStage, ClassMapSplitsTouchingBricksOfTwoColours) {
+  SynthScene scene;
+  scene.cameraHeightM = 1.6f;
+  scene.pitchRad = 1.1f;
+  SynthBox red;
+  red.b = scene.axisB();
+  red.a = -0.15f;
+  SynthBox green;
+  green.classId = 1;
+  green.lengthM = 0.6f;
+  green.yawRad = 1.5707963f;
+  green.b = scene.axisB();
+  green.a = 0.1f;  // touches the red brick's side
+  scene.boxes = {red, green};
+  const RoiRun withMap = runScene(scene, 0, 0, true);
+  ASSERT_EQ(withMap.outcome, RoiOutcome::Confirmed) << roiOutcomeName(withMap.outcome);
+  ASSERT_EQ(withMap.detections.size(), 1u);
+  EXPECT_LT(distance(withMap.detections[0].centerM, scene.topCenter(0)), 0.02f);
+  const RoiRun without = runScene(scene, 0, 0, false);
+  EXPECT_NE(without.outcome, RoiOutcome::Confirmed) << "merged tops should not fit a red brick";
+  // The green brick's ROI verified as red with the class map: no red points on top.
+  const RoiRun wrongColour = runScene(scene, 1, 0, true);
+  EXPECT_NE(wrongColour.outcome, RoiOutcome::Confirmed);
+}
+
+TEST(GeometryStage, SameSeedSameResult) {
+  SynthBox blue;
+  blue.classId = 2;
+  blue.lengthM = 1.2f;
+  blue.yawRad = 0.7f;
+  const SynthScene scene = sceneWithBrick(2.2f, 0.9f, blue);
+  const RoiRun a = runScene(scene, 0);
+  const RoiRun b = runScene(scene, 0);
+  ASSERT_EQ(a.outcome, RoiOutcome::Confirmed);
+  ASSERT_EQ(a.detections.size(), b.detections.size());
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(std::memcmp(&a.detections[i], &b.detections[i], sizeof(Detection)), 0);
+  }
+  EXPECT_EQ(std::memcmp(&a.debug.ground, &b.debug.ground, sizeof(Plane)), 0);
+}
+
+TEST(GeometryStage, FrameLoopDoesNotAllocate) {
+  SynthScene scene;
+  scene.cameraHeightM = 2.0f;
+  scene.pitchRad = 1.0f;
+  for (int i = 0; i < 3; ++i) {
+    SynthBox box;
+    box.classId = i;
+    box.lengthM = i == 0 ? 0.3f : (i == 1 ? 0.6f : 1.2f);
+    box.a = -0.6f + 0.6f * static_cast<float>(i);
+    box.yawRad = 1.5707963f;
+    box.b = scene.axisB();
+    scene.boxes.push_back(box);
+  }
+  Image<std::uint16_t> depth;
+  scene.renderDepth(depth);
+  Image<std::uint8_t> classMap;
+  scene.renderClassMap(classMap);
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
+  FixedVector<Detection> out(32);
+  RoiRequest reqs[3];
+  for (int i = 0; i < 3; ++i) {
+    reqs[i].classId = i;
+    scene.colorRoi(static_cast<std::size_t>(i), reqs[i].colorRoi);
+    reqs[i].classMap = classMap.view().asConst();
+  }
+  int confirmed = 0;
+  const std::size_t allocations = test::countAllocations([&] {
+    for (int frame = 0; frame < 100; ++frame) {
+      FrameStats stats;
+      out.clear();
+      stage.beginFrame(depth.view().asConst(), stats);
+      for (const RoiRequest& r : reqs)
+        if (stage.verify(r, depth.view().asConst(), out, stats) == RoiOutcome::Confirmed) ++confirmed;
+    }
+  });
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(confirmed, 300);
+}
+
+TEST(GeometryStage, DetectionCapacityIsCounted) {
+  SynthBox red;
+  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, red);
+  Image<std::uint16_t> depth;
+  scene.renderDepth(depth);
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
+  FrameStats stats;
+  stage.beginFrame(depth.view().asConst(), stats);
+  RoiRequest req;
+  req.classId = 0;
+  scene.colorRoi(0, req.colorRoi);
+  FixedVector<Detection> out(1);
+  EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
+  EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
+  EXPECT_EQ(out.size(), 1u);
+  EXPECT_EQ(stats.get(Counter::DroppedDetections), 1u);
 }
 
 }  // namespace
