@@ -132,6 +132,11 @@ bool quadRowSpan(const float xs[4], const float ys[4], int y, int& lo, int& hi) 
 
 }  // namespace
 
+bool ColorStage::spansFrame(const Candidate& k) const {
+  const int borders = (k.bbox[0] == 0) + (k.bbox[1] == 0) + (k.bbox[2] == width_ - 1) + (k.bbox[3] == height_ - 1);
+  return borders >= 3 || static_cast<std::int64_t>(k.areaPx) * 4 > static_cast<std::int64_t>(width_) * height_;
+}
+
 int ColorStage::coveredPixels(const Candidate& c) {
   // Step 4a: count c's own pixels that fall in the union of the kept candidates' vote
   // regions (see the class comment), row by row with a one-row coverage mask.
@@ -141,12 +146,20 @@ int ColorStage::coveredPixels(const Candidate& c) {
   for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
     bool any = false;
     for (const Candidate& k : kept_) {
+      // A region spanning the frame may be ground (grass, sand) holding bricks as holes or,
+      // same-coloured, merged with them: it casts no votes, so what lies in it still goes
+      // to the depth stage (which finds the bricks, or rejects them, on geometry).
+      if (spansFrame(k)) continue;
       int lo = 0, hi = -1;
       if (k.classId == c.classId) {
         if (y < k.roi[1] || y > k.roi[3]) continue;
         lo = k.roi[0];
         hi = k.roi[2];
       } else {
+        // Another class votes only on what lies wholly inside its box: a fragment of its
+        // own brick (hue-boundary pixels, a plate). A brick of another colour that merely
+        // overlaps the rectangle of a region merged with ground texture keeps its chance.
+        if (c.bbox[0] < k.bbox[0] || c.bbox[1] < k.bbox[1] || c.bbox[2] > k.bbox[2] || c.bbox[3] > k.bbox[3]) continue;
         if (y < k.bbox[1] || y > k.bbox[3]) continue;
         float xs[4], ys[4];
         k.rect.corners(xs, ys);

@@ -43,9 +43,12 @@ struct Candidate {
 ///       - a kept candidate of the SAME class covers its enlarged box (roi): fragments of one
 ///         brick (the differently painted magnet plate, highlights) would only send the same
 ///         depth ROI twice (the thesis rule: the regions that vote are the enlarged boxes);
-///       - a kept candidate of ANOTHER class covers its tight rotated rectangle only, so a
+///       - a kept candidate of ANOTHER class covers its tight rotated rectangle only, and
+///         only for candidates whose box lies wholly inside its box, so a
 ///         brick of another colour lying beside it keeps its pixels, while a fragment of
 ///         another class inside it (hue-boundary pixels, a plate of another hue) is voted out.
+///     A candidate spanning the frame (a quarter of it, or touching three borders) casts no
+///     votes: it may be ground (grass) with bricks in it.
 ///  5. up to maxCandidates kept candidates, largest first.
 class ColorStage {
 public:
@@ -73,7 +76,9 @@ public:
 
 private:
   bool describe(const ComponentStats& c, Candidate& out, FrameStats& stats);
-  int coveredPixels(const Candidate& c) ;
+  int coveredPixels(const Candidate& c);
+  /// True for a candidate covering a quarter of the frame or touching three borders.
+  bool spansFrame(const Candidate& k) const;
 
   ColorParams params_;
   int width_ = 0, height_ = 0;

@@ -164,6 +164,7 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       const std::int64_t sxx = b * (b + 1) * (2 * b + 1) / 6 - (a - 1) * a * (2 * a - 1) / 6;
       if (s.areaPx == 0) s.startY = y;
       s.areaPx += static_cast<int>(len);
+      ++s.runs;
       s.sumX += sx;
       s.sumY += yy * len;
       s.sumXX += sxx;

@@ -19,6 +19,7 @@ struct ComponentStats {
   int areaPx = 0;     ///< pixel count
   int bbox[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1, inclusive
   int startX = 0, startY = 0;  ///< first pixel in raster order (top row, left-most): contour start
+  int runs = 0;                ///< horizontal runs (a solid region has about one a row; texture many)
   std::int64_t sumX = 0, sumY = 0;                ///< sum of x, of y (exact)
   std::int64_t sumXX = 0, sumYY = 0, sumXY = 0;   ///< raw second moments (exact)
 
