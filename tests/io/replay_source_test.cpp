@@ -379,22 +379,29 @@ TEST(RealData, AllRecordingsReplay) {
 }
 
 // Every real Netpbm file re-encodes to exactly its original bytes (our writer and the
-// conversion agree on the minimal header).
+// conversion agree on the minimal header): decode -> encode is byte-identical.
 TEST(RealData, NetpbmFilesReencodeByteIdentical) {
   CUBOID_REALDATA_DIR_OR_SKIP(root);
-  const std::string dir = root + "/pcl_box_on_carpet";
-  const std::string color = readFileText(dir + "/000000.color.ppm");
-  const std::string depth = readFileText(dir + "/000000.depth.pgm");
-  Image<Rgb8> rgb(640, 480);
-  Image<std::uint16_t> d(640, 480);
-  ASSERT_TRUE(io::decodePpm(bytesOf(color), rgb.view()).isOk());
-  ASSERT_TRUE(io::decodePgm16(bytesOf(depth), d.view()).isOk());
-  std::vector<unsigned char> out(io::ppmEncodedSize(640, 480));
-  ASSERT_EQ(io::encodePpm(rgb.view().asConst(), MutableByteSpan(out.data(), out.size())), color.size());
-  EXPECT_EQ(std::memcmp(out.data(), color.data(), out.size()), 0);
-  out.resize(io::pgm16EncodedSize(640, 480));
-  ASSERT_EQ(io::encodePgm16(d.view().asConst(), MutableByteSpan(out.data(), out.size())), depth.size());
-  EXPECT_EQ(std::memcmp(out.data(), depth.data(), out.size()), 0);
+  std::size_t files = 0;
+  for (const char* name : {"pcl_box_on_carpet", "pcl_mosd_boxes", "pcl_tabletop_milk", "pcl_tabletop_mug", "tum_desk"}) {
+    const std::string dir = root + "/" + name;
+    auto src = ReplaySource::open(posixSys(), dir.c_str());
+    ASSERT_TRUE(src.isOk()) << src.status().message();
+    Frame f;
+    std::vector<unsigned char> out(io::ppmEncodedSize(640, 480));
+    while (src.value()->next(f).value() == SourceState::Frame) {
+      char stem[16];
+      std::snprintf(stem, sizeof stem, "/%06u", f.number);
+      const std::string color = readFileText(dir + stem + ".color.ppm");
+      const std::string depth = readFileText(dir + stem + ".depth.pgm");
+      ASSERT_EQ(io::encodePpm(f.rgb, MutableByteSpan(out.data(), out.size())), color.size()) << dir << stem;
+      EXPECT_EQ(std::memcmp(out.data(), color.data(), color.size()), 0) << dir << stem;
+      ASSERT_EQ(io::encodePgm16(f.depth, MutableByteSpan(out.data(), out.size())), depth.size()) << dir << stem;
+      EXPECT_EQ(std::memcmp(out.data(), depth.data(), depth.size()), 0) << dir << stem;
+      files += 2;
+    }
+  }
+  EXPECT_EQ(files, 40u);
 }
 
 }  // namespace
