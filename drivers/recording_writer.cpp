@@ -12,9 +12,15 @@
 #include "io/camera_json.h"
 #include "io/netpbm.h"
 
+// The writer is the mirror of ReplaySource: it produces exactly the files ReplaySource and
+// any Netpbm tool read (minimal headers, big-endian depth), and it checks each call against
+// camera.json and frame order first, so a wrong call fails loudly instead of leaving a
+// recording that replays with skipped frames. All file access goes through Sys.
+
 namespace cuboid {
 namespace {
 
+// The first frame file found in an existing directory, for the "already holds" error.
 struct ExistingFrame {
   bool found = false;
   char name[64] = {};
@@ -71,6 +77,7 @@ Result<std::unique_ptr<RecordingWriter>> RecordingWriter::create(Sys& sys, const
 
 RecordingWriter::~RecordingWriter() { (void)close(); }
 
+// "<dir>/NNNNNN<suffix>" in the preallocated path buffer (no std::string per frame).
 const char* RecordingWriter::framePath(std::uint32_t number, const char* suffix) {
   char* p = path_.data();
   std::memcpy(p, dir_.data(), dir_.size());
@@ -82,6 +89,7 @@ const char* RecordingWriter::framePath(std::uint32_t number, const char* suffix)
   return p;
 }
 
+// Writes the first `bytes` of the encode buffer to `path` (created or truncated).
 Status RecordingWriter::writeBuffer(const char* path, std::size_t bytes) {
   const int rc = writeWholeFile(*sys_, path, buffer_.data(), bytes);
   if (rc < 0) return Status::error(Errc::Io, "%s: %s", path, detail::errnoName(rc));
@@ -117,6 +125,8 @@ Status RecordingWriter::writeFrame(std::uint32_t number, const ImageView<const R
   return Status::ok();
 }
 
+// truth.jsonl stays open between calls so each frame costs one write, not open+write+close;
+// EINTR is retried and a short write continues where it stopped.
 Status RecordingWriter::appendTruth(const io::TruthFrame& frame) {
   if (static_cast<std::int64_t>(frame.frame) <= lastTruthFrame_)
     return Status::error(Errc::InvalidArgument, "%s/truth.jsonl: frame %u does not follow frame %lld", dir_.c_str(),
@@ -140,6 +150,8 @@ Status RecordingWriter::appendTruth(const io::TruthFrame& frame) {
   return Status::ok();
 }
 
+// The fd is forgotten even when close fails: retrying close on Linux is wrong (the fd may
+// already be reused), so the error is reported once.
 Status RecordingWriter::close() {
   if (truthFd_ < 0) return Status::ok();
   const int rc = sys_->close(truthFd_);

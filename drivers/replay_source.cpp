@@ -12,6 +12,12 @@
 #include "io/camera_json.h"
 #include "io/netpbm.h"
 
+// ReplaySource splits its work the way STYLE.md asks: everything that can allocate or fail
+// for the whole recording (listing, camera.json, buffer sizing) happens in open(); next()
+// only reads one file at a time through Sys into the preallocated buffer and hands the bytes
+// to the io decoders. A bad frame never stops the replay: it becomes Skipped with a message,
+// because one corrupt file in a long flight recording should not hide the other frames.
+
 namespace cuboid {
 namespace detail {
 
@@ -33,6 +39,8 @@ bool parseFrameFileName(const char* name, std::uint32_t* number, FrameHalf* half
   return true;
 }
 
+// Named codes for the errors a file replay or a recording can plausibly meet; strerror()
+// is avoided because its text depends on the locale and it may allocate for translations.
 const char* errnoName(int negativeErrno) {
   switch (-negativeErrno) {
     case ENOENT: return "ENOENT (no such file)";
@@ -76,6 +84,8 @@ namespace {
 // camera.json is a few hundred bytes; anything past 1 MiB is not a calibration.
 constexpr std::int64_t kMaxCameraJsonBytes = 1 << 20;
 
+// What the directory listing found: every frame file (number, half) and whether truth.jsonl
+// is there. Filled by collectName() through Sys::listDir's callback.
 struct Listing {
   std::vector<std::pair<std::uint32_t, detail::FrameHalf>> files;
   bool hasTruth = false;
@@ -158,6 +168,9 @@ Result<std::unique_ptr<ReplaySource>> ReplaySource::open(Sys& sys, const char* d
   return src;
 }
 
+// Reads one frame file whole. The buffer was sized in open() for the larger encoded image
+// plus kHeaderSlackBytes, so a file that does not fit cannot be a valid frame of this
+// recording (readWholeFile reports -EFBIG without reading past the buffer).
 Status ReplaySource::readFile(std::uint32_t number, const char* suffix, std::size_t* bytes) {
   // Build "<dir>/NNNNNN<suffix>" in the preallocated path buffer (no std::string here).
   char* p = path_.data();
@@ -205,6 +218,7 @@ Result<SourceState> ReplaySource::next(Frame& frame) {
     lastSkip_ = s;
     return SourceState::Skipped;
   }
+  // Step 3: hand out views of our images; they stay valid until the next call.
   frame = Frame{};
   frame.number = number;
   frame.colorFormat = ColorFormat::Rgb8;

@@ -12,6 +12,9 @@ namespace {
 // Same bound as the Netpbm reader: a calibration never announces an image we could not read.
 constexpr std::int64_t kMaxSide = 1 << 15;
 
+// One stream's intrinsics, named as librealsense's rs2_intrinsics (width, height, fx, fy,
+// ppx, ppy, model, coeffs; see ../shared/RECORDING.md). model and coeffs are optional: the
+// contract's own example omits them for the depth stream.
 Status readIntrinsics(const json::Ref& r, Intrinsics* out) {
   CUBOID_TRY(r.requireType(json::Type::Object));
   std::int64_t w = 0, h = 0;
@@ -50,6 +53,7 @@ Status readIntrinsics(const json::Ref& r, Intrinsics* out) {
   return Status::ok();
 }
 
+// Always writes model and coeffs, so a written file states everything explicitly.
 void writeIntrinsics(std::string& s, const char* name, const Intrinsics& in) {
   s += "  \"";
   s += name;
@@ -109,7 +113,9 @@ Result<CameraCalibration> parseCameraJson(ByteSpan bytes) {
   CUBOID_TRY(ext["rotation"].getNumbers(c.depthToColor.rotation, 9));
   CUBOID_TRY(ext["translation"].getNumbers(c.depthToColor.translation, 3));
 
-  // Step 2: the checks that involve several values (e.g. R R^T = I, det R = +1).
+  // Step 2: the checks that involve several values (R R^T = I, det R = +1, to 1e-3) are
+  // validateCalibration's. It knows no lines, so a rotation error is given the line of
+  // "depth_to_color" here.
   Status valid = validateCalibration(c);
   if (!valid.isOk()) {
     const json::Value* rot = doc.value().find("depth_to_color");
@@ -120,6 +126,7 @@ Result<CameraCalibration> parseCameraJson(ByteSpan bytes) {
   return c;
 }
 
+// Writing allocates (std::string); it runs once per recording, never in the frame loop.
 std::string writeCameraJson(const CameraCalibration& calib) {
   // Layout follows the example in ../shared/RECORDING.md; numbers are shortest round-trip,
   // so write(parse(write(c))) is byte-identical.

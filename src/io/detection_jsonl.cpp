@@ -9,6 +9,12 @@
 
 #include "io/json.h"
 
+// The writer is called once per frame by `cuboid detect`, so it must not allocate: it
+// appends into the caller's fixed buffer and prints numbers with std::to_chars at the fixed
+// decimals of detection_jsonl.h. Fixed decimals (rather than shortest round-trip) make the
+// text independent of float noise below the print grid and give the same bytes on x86-64
+// and aarch64 for the same floats. The reader is for tools (eval, compare) and allocates.
+
 namespace cuboid::io {
 namespace {
 
@@ -21,6 +27,7 @@ public:
   bool failed() const { return failed_; }
   std::size_t length() const { return failed_ ? 0 : n_; }
 
+  // Literal punctuation and keys.
   void text(const char* s) {
     const std::size_t len = std::strlen(s);
     if (!reserve(len)) return;
@@ -37,11 +44,13 @@ public:
     }
     put(tmp, len);
   }
+  // Frame numbers, bbox corners and counters: exact integers, no decimals.
   void integer(long long v) {
     char tmp[24];
     const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
     put(tmp, static_cast<std::size_t>(r.ptr - tmp));
   }
+  // A class or counter name, quoted and escaped in place.
   void string(const char* s) {
     if (failed_) return;
     const std::size_t len = json::formatString(buf_ + n_, size_ - n_, s);
@@ -51,6 +60,7 @@ public:
     }
     n_ += len;
   }
+  // "[a, b, c]" of floats widened to double (exact) before formatting.
   void array(const float* v, int count, int decimals) {
     text("[");
     for (int i = 0; i < count; ++i) {
@@ -77,6 +87,7 @@ private:
   bool failed_ = false;
 };
 
+// A class id outside the table is a caller bug, but the output must stay valid JSON.
 const char* className(Span<const char* const> names, int id) {
   if (id < 0 || static_cast<std::size_t>(id) >= names.size() || names[static_cast<std::size_t>(id)] == nullptr)
     return "unknown";
@@ -158,6 +169,8 @@ std::size_t formatDetectionLine(const FrameResult& result, Span<const char* cons
   return w.length();
 }
 
+// Reads what formatDetectionLine writes, and also hand-written or foreign lines that carry
+// only the required keys (frame, detections[].color, detections[].center).
 Result<ParsedFrame> parseDetectionLine(ByteSpan line, int lineNumber) {
   json::ParseOptions options;
   options.maxBytes = std::size_t{4} << 20;
@@ -168,12 +181,14 @@ Result<ParsedFrame> parseDetectionLine(ByteSpan line, int lineNumber) {
   const json::Ref root(doc.value());
   CUBOID_TRY(root.requireType(json::Type::Object));
 
+  // Step 1: the frame header.
   ParsedFrame f;
   std::int64_t frame = 0;
   CUBOID_TRY(root["frame"].getInt(&frame, 0, std::numeric_limits<std::uint32_t>::max()));
   f.frame = static_cast<std::uint32_t>(frame);
   CUBOID_TRY(optionalNumber(root["ms"], &f.ms));
 
+  // Step 2: detections; only colour and centre are required (what scoring needs).
   const json::Ref dets = root["detections"];
   if (dets.exists()) {
     CUBOID_TRY(dets.requireType(json::Type::Array));
@@ -191,6 +206,7 @@ Result<ParsedFrame> parseDetectionLine(ByteSpan line, int lineNumber) {
       CUBOID_TRY(optionalNumber(d["score"], &p.score));
     }
   }
+  // Step 3: unconfirmed regions, bbox as four integers.
   const json::Ref regs = root["regions"];
   if (regs.exists()) {
     CUBOID_TRY(regs.requireType(json::Type::Array));
@@ -210,6 +226,7 @@ Result<ParsedFrame> parseDetectionLine(ByteSpan line, int lineNumber) {
       }
     }
   }
+  // Step 4: counters, kept in file order under whatever names they carry.
   const json::Ref stats = root["stats"];
   if (stats.exists()) {
     CUBOID_TRY(stats.requireType(json::Type::Object));
@@ -222,6 +239,8 @@ Result<ParsedFrame> parseDetectionLine(ByteSpan line, int lineNumber) {
   return f;
 }
 
+// JSON Lines: one document a line; the line number is passed down so errors point into
+// the file, not into the line.
 Result<std::vector<ParsedFrame>> parseDetectionJsonl(ByteSpan bytes) {
   std::vector<ParsedFrame> frames;
   std::size_t pos = 0;

@@ -9,6 +9,17 @@
 #include <cstring>
 #include <limits>
 
+// Design notes:
+// - The reader builds a small DOM (Value). Config, camera.json and JSON Lines files are read
+//   at set-up or by tools, so allocation here is fine; the frame loop never parses JSON.
+// - Every limit (bytes, depth, string length, value count) is checked as it is reached, so a
+//   hostile or corrupt file costs bounded time, stack and memory and yields an error with a
+//   position instead of a crash.
+// - Numbers are read with std::from_chars and written with std::to_chars: both are exact and
+//   ignore the C locale (strtod would read "0,5" under a German locale), which keeps x86-64
+//   and aarch64 outputs bit-identical.
+// - Positions are 1-based line and byte column, the convention of compilers and editors.
+
 namespace cuboid::io::json {
 
 const char* typeName(Type t) {
@@ -24,6 +35,8 @@ const char* typeName(Type t) {
 }
 
 const Value* Value::find(const char* key) const {
+  // Linear search: our objects have a handful of members, and a vector keeps file order
+  // (a map would not) at no hashing cost.
   if (type != Type::Object) return nullptr;
   for (const auto& m : members) {
     if (m.first == key) return &m.second;
@@ -41,6 +54,8 @@ public:
       : p_(text.data()), begin_(text.data()), end_(text.data() + text.size()), options_(options),
         line_(options.firstLine) {}
 
+  // A document is one value with optional whitespace around it (RFC 8259 section 2);
+  // anything after it is an error, so "{}x" is not silently accepted.
   Status parseDocument(Value* out) {
     skipSpace();
     CUBOID_TRY(parseValue(out, 0));
@@ -53,6 +68,7 @@ private:
   // Column is 1-based and counts bytes since the last newline.
   int column() const { return static_cast<int>(p_ - lineStart_) + 1; }
 
+  // Every syntax error goes through here so that each carries "line L, column C".
   Status fail(Errc code, const char* fmt, ...) __attribute__((format(printf, 3, 4))) {
     char what[Status::kMaxMessage];
     va_list args;
@@ -62,7 +78,8 @@ private:
     return Status::error(code, "line %d, column %d: %s", line_, column(), what);
   }
 
-  // A printable description of the byte at p_ for error messages.
+  // A printable description of the byte at p_ for error messages. Non-printable bytes are
+  // shown as \xNN so a message never carries raw control characters to a terminal.
   const char* describeHere() {
     if (p_ == end_) return "end of input";
     const unsigned char c = *p_;
@@ -75,6 +92,7 @@ private:
     return here_;
   }
 
+  // The four whitespace bytes of RFC 8259 section 2; newlines advance the line counter.
   void skipSpace() {
     while (p_ != end_) {
       const unsigned char c = *p_;
@@ -90,6 +108,7 @@ private:
     }
   }
 
+  // true, false, null: the whole word must match; a prefix at the end of input is Truncated.
   Status expectLiteral(const char* word) {
     for (const char* w = word; *w != '\0'; ++w, ++p_) {
       if (p_ == end_) return fail(Errc::Truncated, "input ends inside '%s'", word);
@@ -98,6 +117,8 @@ private:
     return Status::ok();
   }
 
+  // Dispatches on the first byte of a value. `depth` counts enclosing arrays/objects; the
+  // recursion is bounded by options_.maxDepth, so deep nesting cannot overflow the stack.
   Status parseValue(Value* out, int depth) {
     if (++values_ > options_.maxValues)
       return fail(Errc::OutOfRange, "more than %zu values", options_.maxValues);
@@ -130,6 +151,8 @@ private:
     }
   }
 
+  // object = '{' [ member *( ',' member ) ] '}', member = string ':' value (RFC 8259 s4).
+  // Trailing commas are rejected, as the grammar demands.
   Status parseObject(Value* out, int depth) {
     if (depth > options_.maxDepth) return fail(Errc::OutOfRange, "nesting deeper than %d", options_.maxDepth);
     out->type = Type::Object;
@@ -171,6 +194,7 @@ private:
     }
   }
 
+  // array = '[' [ value *( ',' value ) ] ']' (RFC 8259 section 5).
   Status parseArray(Value* out, int depth) {
     if (depth > options_.maxDepth) return fail(Errc::OutOfRange, "nesting deeper than %d", options_.maxDepth);
     out->type = Type::Array;
@@ -198,6 +222,7 @@ private:
     }
   }
 
+  // One hex digit, or -1; both cases are accepted, as RFC 8259 section 7 allows.
   static int hexValue(unsigned char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -205,6 +230,7 @@ private:
     return -1;
   }
 
+  // The four hex digits after "\\u" (a UTF-16 code unit).
   Status parseHex4(std::uint32_t* out) {
     std::uint32_t v = 0;
     for (int i = 0; i < 4; ++i, ++p_) {
@@ -217,6 +243,7 @@ private:
     return Status::ok();
   }
 
+  // Encodes one code point (at most U+10FFFF after surrogate decoding) as UTF-8.
   static void appendUtf8(std::string* s, std::uint32_t cp) {
     if (cp < 0x80) {
       s->push_back(static_cast<char>(cp));
@@ -235,6 +262,8 @@ private:
     }
   }
 
+  // string = '"' *char '"' with the escapes of RFC 8259 section 7. Raw bytes >= 0x80 are
+  // copied through (we do not validate UTF-8: names and keys are compared as bytes).
   Status parseString(std::string* out) {
     ++p_;  // opening quote
     for (;;) {
@@ -293,6 +322,8 @@ private:
   // Checks the RFC 8259 number grammar, then converts with std::from_chars, which is exact
   // (correctly rounded) and locale-independent, so every platform reads the same double.
   Status parseNumber(double* out) {
+    // number = [ '-' ] int [ frac ] [ exp ]; int = '0' / digit1-9 *DIGIT (RFC 8259 s6).
+    // No '+' sign, no leading zeros, no bare '.', no NaN/Infinity: JSON has none of them.
     const unsigned char* start = p_;
     if (p_ != end_ && *p_ == '-') ++p_;
     auto digits = [this]() {
@@ -316,6 +347,7 @@ private:
       if (p_ != end_ && (*p_ == '+' || *p_ == '-')) ++p_;
       if (digits() == 0) return fail(Errc::InvalidArgument, "invalid number (no digits in the exponent)");
     }
+    // The grammar has been checked, so from_chars sees exactly one well-formed token.
     const char* first = reinterpret_cast<const char*>(start);
     const char* last = reinterpret_cast<const char*>(p_);
     double v = 0;
@@ -344,18 +376,21 @@ private:
     return Status::ok();
   }
 
+  // Cursor and bounds of the input; p_ only moves forward and never passes end_.
   const unsigned char* p_;
   const unsigned char* begin_;
   const unsigned char* end_;
   const unsigned char* lineStart_ = begin_;
   const ParseOptions& options_;
-  int line_;
-  std::size_t values_ = 0;
+  int line_;                // current line (options_.firstLine for the first byte)
+  std::size_t values_ = 0;  // values seen so far, against options_.maxValues
   char here_[8] = {};
 };
 
 }  // namespace
 
+// The byte limit is checked up front: it is the cheapest bound and stops a giant file
+// before any allocation.
 Result<Value> parse(ByteSpan text, const ParseOptions& options) {
   if (text.size() > options.maxBytes)
     return Status::error(Errc::OutOfRange, "JSON input of %zu bytes exceeds the limit of %zu", text.size(),
@@ -388,6 +423,8 @@ void appendIndex(char* dst, std::size_t i) {
 
 Ref::Ref(const Value& root, const char* name) : value_(&root) { appendPath(path_, name); }
 
+// A child of a missing value is missing too, but remembers the nearest existing ancestor
+// (parent_), so "missing key" errors still point at a line.
 Ref Ref::operator[](const char* key) const {
   Ref r;
   r.parent_ = value_ != nullptr ? value_ : parent_;
@@ -398,6 +435,7 @@ Ref Ref::operator[](const char* key) const {
   return r;
 }
 
+// Out-of-range indices give a missing Ref whose path shows the index ("arr[5]").
 Ref Ref::at(std::size_t i) const {
   Ref r;
   r.parent_ = value_ != nullptr ? value_ : parent_;
@@ -411,6 +449,7 @@ std::size_t Ref::size() const {
   return value_ != nullptr && value_->type == Type::Array ? value_->items.size() : 0;
 }
 
+// Position of the value itself when it exists, else of the object that lacks it.
 Status Ref::error(Errc code, const char* fmt, ...) const {
   char what[Status::kMaxMessage];
   va_list args;
@@ -443,6 +482,7 @@ Status Ref::get(double* out) const {
   return Status::ok();
 }
 
+// The configuration stores floats; a double beyond float range would silently become inf.
 Status Ref::get(float* out) const {
   CUBOID_TRY(requireType(Type::Number));
   if (std::fabs(value_->number) > static_cast<double>(std::numeric_limits<float>::max()))
@@ -463,6 +503,7 @@ Status Ref::get(std::string* out) const {
   return Status::ok();
 }
 
+// Integers arrive as doubles (JSON has one number type); 2^53 covers every range we use.
 Status Ref::getInt(std::int64_t* out, std::int64_t minValue, std::int64_t maxValue) const {
   CUBOID_TRY(requireType(Type::Number));
   const double v = value_->number;
@@ -474,6 +515,8 @@ Status Ref::getInt(std::int64_t* out, std::int64_t minValue, std::int64_t maxVal
   return Status::ok();
 }
 
+// Fixed-length numeric arrays (rotation[9], translation[3], centre[3]): a wrong length is
+// an error, never a partial fill.
 Status Ref::getNumbers(double* out, std::size_t n) const {
   CUBOID_TRY(requireType(Type::Array));
   if (value_->items.size() != n)
@@ -513,6 +556,8 @@ std::size_t formatNumber(char* buf, std::size_t size, double v) {
   return 0;  // not reached for finite doubles
 }
 
+// Fixed decimals are what the detection output needs: a stable width per field, and values
+// that compare equal as text exactly when they round to the same grid point.
 std::size_t formatFixed(char* buf, std::size_t size, double v, int decimals) {
   if (!std::isfinite(v)) return writeNull(buf, size);
   const auto r = std::to_chars(buf, buf + size, v, std::chars_format::fixed, decimals);
@@ -532,11 +577,15 @@ std::size_t formatFixed(char* buf, std::size_t size, double v, int decimals) {
   return n;
 }
 
+// std::string convenience for writers that run at set-up or in tools (camera.json, truth).
 void appendNumber(std::string& out, double v) {
   char buf[kMaxNumberChars];
   out.append(buf, formatNumber(buf, sizeof buf, v));
 }
 
+// Escapes only what JSON requires (quote, backslash, control bytes); other bytes, including
+// UTF-8 sequences, are written as they are. Counts past `size` to report "does not fit"
+// without writing out of bounds.
 std::size_t formatString(char* buf, std::size_t size, const char* s) {
   std::size_t n = 0;
   auto put = [&](char c) {

@@ -4,6 +4,13 @@
 
 #include <cstring>
 
+// Format reference: the Netpbm pages (netpbm.sourceforge.net/doc/ppm.html, pgm.html):
+// magic, whitespace, width, whitespace, height, whitespace, maxval, ONE whitespace byte, then
+// the raster; samples above 255 take two bytes, most significant first. Only the binary
+// kinds P5 and P6 are read, since that is what a recording holds (../shared/RECORDING.md).
+// Decoding works on a caller's byte span into a caller's image, so it never allocates and
+// ReplaySource can use it inside the frame loop.
+
 namespace cuboid::io {
 namespace {
 
@@ -94,6 +101,7 @@ std::size_t writeHeader(char kind, int width, int height, int maxval, unsigned c
   return n;
 }
 
+// Decimal digits of a positive int, for exact encoded sizes without printing.
 std::size_t digitCount(int v) {
   std::size_t n = 1;
   while (v >= 10) {
@@ -103,6 +111,8 @@ std::size_t digitCount(int v) {
   return n;
 }
 
+// "P6\n" + width + ' ' + height + '\n' + maxval + '\n': the minimal header we write, the
+// same bytes the realdata conversion wrote, so decode -> encode reproduces those files.
 std::size_t headerSize(int width, int height, int maxval) {
   return 3 + digitCount(width) + 1 + digitCount(height) + 1 + digitCount(maxval) + 1;
 }
@@ -171,6 +181,7 @@ std::size_t pgm16EncodedSize(int width, int height) {
   return headerSize(width, height, 65535) + static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 2;
 }
 
+// Encoders refuse (return 0) rather than write a partial file when the buffer is short.
 std::size_t encodePpm(const ImageView<const Rgb8>& image, MutableByteSpan out) {
   const std::size_t need = ppmEncodedSize(image.width, image.height);
   if (need == 0 || image.data == nullptr || out.size() < need) return 0;

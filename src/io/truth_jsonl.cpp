@@ -6,9 +6,15 @@
 
 #include "io/json.h"
 
+// truth.jsonl is read once by `cuboid eval` and written by `cuboid synth`; both sides
+// allocate freely. The reader is strict (required keys, increasing frames) because a
+// silently misread truth file would corrupt every precision/recall number built on it.
+
 namespace cuboid::io {
 namespace {
 
+// One line's object: {"frame": N, "bricks": [{"color", "center": [x, y, z], "visible"}]}.
+// Unknown keys are ignored, as in camera.json, so labelling tools may add their own.
 Status parseTruthObject(const json::Value& v, TruthFrame* out) {
   const json::Ref root(v);
   CUBOID_TRY(root.requireType(json::Type::Object));
@@ -67,6 +73,8 @@ Result<std::vector<TruthFrame>> parseTruthJsonl(ByteSpan bytes) {
   return frames;
 }
 
+// Key order and spacing follow the example in ../shared/RECORDING.md; numbers are shortest
+// round-trip, so parse -> write reproduces a written file byte for byte.
 std::string writeTruthLine(const TruthFrame& frame) {
   std::string s = "{\"frame\": ";
   json::appendNumber(s, frame.frame);
