@@ -38,10 +38,12 @@ struct Value {
 
 /// Limits that bound what a parse can consume. Exceeding one is Errc::OutOfRange.
 struct ParseOptions {
-  std::size_t maxBytes = std::size_t{16} << 20;  ///< whole input
+  std::size_t maxBytes = std::size_t{4} << 20;   ///< whole input
   int maxDepth = 32;                              ///< nesting of arrays/objects
   std::size_t maxStringBytes = 64 * 1024;         ///< one string, after unescaping
-  std::size_t maxValues = std::size_t{1} << 20;   ///< values in the whole document
+  /// Values in the whole document. A Value is ~100 bytes, so this bounds the DOM at ~13 MB
+  /// whatever the input ("[0,0,0,...]" would otherwise cost 50x its size).
+  std::size_t maxValues = std::size_t{1} << 17;
   int firstLine = 1;  ///< line number of the first byte (for JSON Lines: the file's line)
 };
 

@@ -73,6 +73,11 @@ Status checkForDecode(ByteSpan bytes, char kind, int maxval, int bytesPerSample,
   const std::size_t have = bytes.size() - h->dataOffset;
   if (have < need)
     return Status::error(Errc::Truncated, "byte %zu: raster needs %zu bytes, file has %zu", h->dataOffset, need, have);
+  // A recording file holds one image. Extra bytes most often mean a header that ended in
+  // "\r\n" (Windows tools): the raster would then be read one byte off, silently wrong.
+  if (have > need)
+    return Status::error(Errc::InvalidArgument, "byte %zu: raster needs %zu bytes, file has %zu (trailing data or a CRLF header)",
+                         h->dataOffset, need, have);
   *header = h.value();
   return Status::ok();
 }

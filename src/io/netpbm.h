@@ -24,7 +24,8 @@ struct NetpbmHeader {
 Result<NetpbmHeader> parseNetpbmHeader(ByteSpan bytes);
 
 /// Decodes a P6 maxval-255 image into `out`, which must already have the file's size;
-/// a different size is an error naming both. Does not allocate.
+/// a different size is an error naming both. The raster must be exactly width*height*3
+/// bytes (short: Truncated; longer: InvalidArgument, e.g. a "\r\n" header). Does not allocate.
 Status decodePpm(ByteSpan bytes, const ImageView<Rgb8>& out);
 /// Decodes a P5 maxval-65535 image (2 bytes a sample, MSB first) into `out`. No allocation.
 Status decodePgm16(ByteSpan bytes, const ImageView<std::uint16_t>& out);

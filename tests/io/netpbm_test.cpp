@@ -114,6 +114,15 @@ TEST(Netpbm, RejectsSizeMismatchAndTruncatedRaster) {
   EXPECT_ERROR_HAS(s, "byte 13", "raster needs 12 bytes, file has 11");
 }
 
+TEST(Netpbm, RejectsTrailingDataAndCrlfHeaders) {
+  Image<Rgb8> rgb(2, 1);
+  // "255\r\n": the '\n' would be read as the first raster byte; the size check catches it.
+  const std::string crlf = "P6\r\n2 1\r\n255\r\n" + std::string(6, '\x10');
+  const Status s = decodePpm(bytesOf(crlf), rgb.view());
+  EXPECT_EQ(s.code(), Errc::InvalidArgument);
+  EXPECT_ERROR_HAS(s, "byte 13", "raster needs 6 bytes, file has 7", "CRLF");
+}
+
 TEST(Netpbm, DepthIsBigEndian) {
   const std::string file = std::string("P5\n2 1\n65535\n") + std::string("\x12\x34\xff\x00", 4);
   Image<std::uint16_t> depth(2, 1);
