@@ -324,6 +324,26 @@ TEST(RecordingWriter, RejectsBadCalls) {
   EXPECT_ERROR_HAS(RecordingWriter::create(posixSys(), (base + "/no/such").c_str(), c).status(), "/no/such: mkdir: ENOENT");
 }
 
+TEST(RecordingWriter, WriteFrameDoesNotAllocate) {
+  const std::string dir = test::makeTempDir("writer-alloc") + "/rec";
+  const CameraCalibration c = smallCalib();
+  auto w = RecordingWriter::create(posixSys(), dir.c_str(), c);
+  ASSERT_TRUE(w.isOk()) << w.status().message();
+  const TestFrame t(c, 3);
+  bool ok = true;
+  const std::size_t allocations = test::countAllocations([&] {
+    for (std::uint32_t n = 0; n < 20; ++n) ok = ok && w.value()->writeFrame(n * 2, t.rgb.view(), t.depth.view()).isOk();
+    // The error path does not allocate either.
+    ok = ok && !w.value()->writeFrame(1, t.rgb.view(), t.depth.view()).isOk();
+  });
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(allocations, 0u);
+  auto src = ReplaySource::open(posixSys(), dir.c_str());
+  ASSERT_TRUE(src.isOk()) << src.status().message();
+  EXPECT_EQ(src.value()->frameCount(), 20u);
+  EXPECT_EQ(src.value()->frameNumbers()[19], 38u);
+}
+
 TEST(FrameFileName, ExactlySixDigitsAndASuffix) {
   std::uint32_t n = 0;
   detail::FrameHalf h{};
