@@ -311,7 +311,17 @@ OrientedBox makeBox(double x, double y, double baseZ, double yawRad, double leng
 
 SceneGenerator::SceneGenerator(const SceneSpec& spec, std::uint64_t seed, const Config& config)
     : spec_(spec), seed_(seed), config_(config), calib_(d435Calibration(spec.colorDistortion)),
-      noiseField_(static_cast<std::size_t>(kDepthWidth) * kDepthHeight, 0.0f) {}
+      noiseField_(static_cast<std::size_t>(kDepthWidth) * kDepthHeight, 0.0f),
+      colorRays_(static_cast<std::size_t>(kColorWidth) * kColorHeight * 8, 0.0) {
+  // Subsample (2u + i, 2v + j) sits at pixel (u - 0.25 + 0.5 i, v - 0.25 + 0.5 j).
+  std::size_t k = 0;
+  for (int sv = 0; sv < 2 * kColorHeight; ++sv) {
+    for (int su = 0; su < 2 * kColorWidth; ++su) {
+      pixelToNormalized(calib_.color, su * 0.5 - 0.25, sv * 0.5 - 0.25, &colorRays_[k], &colorRays_[k + 1]);
+      k += 2;
+    }
+  }
+}
 
 double SceneGenerator::depthNoiseRmsM(double zM) const {
   // RMS = z^2 * subpixel / (f * B) (D435.md sec. 6): 15.3 mm at 2 m for 0.08 px.
@@ -603,9 +613,9 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     for (int u = 0; u < kColorWidth; ++u) {
       Vector3d acc(0, 0, 0);
       for (int s = 0; s < 4; ++s) {
-        const double su = u - 0.25 + 0.5 * (s & 1), sv = v - 0.25 + 0.5 * (s >> 1);
-        double xn, yn;
-        pixelToNormalized(cin, su, sv, &xn, &yn);
+        const std::size_t rayAt = (static_cast<std::size_t>(2 * v + (s >> 1)) * (2 * kColorWidth) +
+                                 static_cast<std::size_t>(2 * u + (s & 1))) * 2;
+        const double xn = colorRays_[rayAt], yn = colorRays_[rayAt + 1];
         const Ray ray{scene.colorCam.origin, scene.colorCam.camToWorld * Vector3d(xn, yn, 1)};
         const Hit hit = traceRay(scene, ray, 1, xn, yn, 1e-9, 1e9, true, -1);
         if (hit.box == -2) {

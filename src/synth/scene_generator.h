@@ -123,6 +123,9 @@ private:
   Config config_;
   CameraCalibration calib_;
   std::vector<float> noiseField_;  ///< per-frame white noise, depth-sized, blurred on use
+  /// Undistorted normalised (x, y) of each of the colour image's 2x2 subsamples, row-major
+  /// on the 1280x720 subsample grid; filled once (inverting the lens is the costly part).
+  std::vector<double> colorRays_;
 };
 
 }  // namespace cuboid::synth
