@@ -40,6 +40,12 @@ public:
 private:
   CameraCalibration calib_;
   Extrinsics colorToDepth_;
+  // Float copies for the per-pixel paths (the same formulas as camera.h, in float, so a
+  // point costs a few dozen flops instead of double conversions and calls).
+  float r_[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t_[3] = {0, 0, 0};
+  float dfx_ = 1, dfy_ = 1, dppx_ = 0, dppy_ = 0, scale_ = 0.001f;
+  float cfx_ = 1, cfy_ = 1, cppx_ = 0, cppy_ = 0, k_[5] = {0, 0, 0, 0, 0};
+  bool depthPinhole_ = true, colorPinhole_ = true;
 };
 
 }  // namespace cuboid

@@ -42,6 +42,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   CUBOID_TRY(config.validate());
   CUBOID_TRY(validateCalibration(calib));
   params_ = config.geometry;
+  cosMaxTilt_ = std::cos(params_.maxTiltRad);
   maxPlanes_ = config.capacities.maxPlanes < 250 ? config.capacities.maxPlanes : 250;
   maxClusters_ = config.capacities.maxClusters;
   classes_.clear();
@@ -124,8 +125,17 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   frameGroundValid_ = true;
 }
 
+bool GeometryStage::matchesFrameGround(std::size_t i) const {
+  const Plane& p = planes_[i];
+  const float c = std::fabs(p.n[0] * frameGround_.n[0] + p.n[1] * frameGround_.n[1] + p.n[2] * frameGround_.n[2]);
+  if (c < cosMaxTilt_) return false;
+  const Point3f& centroid = planeCentroids_[i];
+  const float tol = params_.groundMatchM + params_.noiseSigmas * sigmaAt(centroid.z);
+  return std::fabs(frameGround_.signedDistance(centroid)) <= tol;
+}
+
 bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats& stats) {
-  const float cosTilt = std::cos(params_.maxTiltRad);
+  const float cosTilt = cosMaxTilt_;
   auto parallel = [cosTilt](const Plane& a, const Plane& b) {
     return std::fabs(a.n[0] * b.n[0] + a.n[1] * b.n[1] + a.n[2] * b.n[2]) >= cosTilt;
   };
@@ -135,10 +145,7 @@ bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats
     // one (close nadir view: only the top face) the frame ground stands in.
     int best = -1;
     for (std::size_t i = 0; i < planes_.size(); ++i) {
-      if (!parallel(planes_[i], frameGround_)) continue;
-      const Point3f& c = planeCentroids_[i];
-      const float tol = params_.groundMatchM + params_.noiseSigmas * sigmaAt(c.z);
-      if (std::fabs(frameGround_.signedDistance(c)) > tol) continue;
+      if (!matchesFrameGround(i)) continue;
       if (best < 0 || planeInliers_[i] > planeInliers_[static_cast<std::size_t>(best)]) best = static_cast<int>(i);
     }
     if (best >= 0) {
@@ -272,6 +279,10 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     planeInliers_.push(fit.inliers);
     freeLeft -= static_cast<std::size_t>(fit.inliers);
     stats.add(Counter::PlanesFound);
+    // With a frame ground, the search ends at the first plane that is that ground seen
+    // locally (planes come largest first, and only the ground is needed): this saves the
+    // hopeless RANSAC runs on the leftover side-face points that cost most of an ROI.
+    if (frameGroundValid_ && matchesFrameGround(planes_.size() - 1)) break;
   }
   debug_.planes = static_cast<int>(planes_.size());
 
@@ -318,7 +329,8 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const float h = ground_.signedDistance(p);
     heights_.push(h);
     std::uint8_t group = 0;
-    const auto k = static_cast<int>(std::lround(h / dims.heightM));
+    // Nearest level; negative heights truncate to 0 and are dropped with it.
+    const auto k = static_cast<int>(h / dims.heightM + 0.5f);
     if (k >= 1 && k <= params_.maxStackLevels) {
       const float noise = params_.noiseSigmas * sigmaAt(p.z);
       const float kh = static_cast<float>(k) * dims.heightM;

@@ -103,12 +103,14 @@ private:
   };
   float sigmaAt(float z) const { return params_.noiseRmsAt1mM * z * z; }
   RansacParams ransacParams() const;
+  bool matchesFrameGround(std::size_t planeIndex) const;
   bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
   void testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
   bool configured_ = false;
   GeometryParams params_;
+  float cosMaxTilt_ = 1;
   int maxPlanes_ = 4;
   int maxClusters_ = 32;
   std::vector<ClassDims> classes_;  // sized in configure(), read-only afterwards
