@@ -44,29 +44,29 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   }
   classCount_ = static_cast<int>(classes.size());
 
-  // Step 2: cell tables. A cell keeps a label only when all 512 colours in it agree, so the
-  // fast path can never disagree with the exact test; the scan stops at the first
-  // disagreement, so mixed cells cost little.
+  // Step 2: the two-level table. Blocks 0..classes hold one label each (uniform cells);
+  // every cell whose 512 colours disagree gets its own block. Block indices are 16-bit, and
+  // 32768 cells + 255 uniform blocks fit.
+  const std::size_t uniformBlocks = classes.size() + 1;
+  blocks_.assign(uniformBlocks * 512, 0);
+  for (std::size_t k = 0; k < uniformBlocks; ++k)
+    std::memset(blocks_.data() + k * 512, static_cast<int>(k), 512);
+  mixedCells_ = 0;
+  std::uint8_t cell[512];
   for (int i = 0; i < 32768; ++i) {
-    const int a0 = (i >> 10) << 3, b0 = ((i >> 5) & 31) << 3, c0 = (i & 31) << 3;
-    for (int pass = 0; pass < 2; ++pass) {
-      const bool yuv = pass == 1;
-      const std::uint8_t first = yuv ? classifyYuv(a0, b0, c0) : classifyRgb(a0, b0, c0);
-      bool uniform = true;
-      for (int da = 0; da < 8 && uniform; ++da) {
-        for (int db = 0; db < 8 && uniform; ++db) {
-          for (int dc = 0; dc < 8; ++dc) {
-            const std::uint8_t c =
-                yuv ? classifyYuv(a0 + da, b0 + db, c0 + dc) : classifyRgb(a0 + da, b0 + db, c0 + dc);
-            if (c != first) {
-              uniform = false;
-              break;
-            }
-          }
-        }
-      }
-      (yuv ? yuvCells_ : rgbCells_)[i] = uniform ? first : kMixed;
+    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+    bool uniform = true;
+    for (int f = 0; f < 512; ++f) {
+      cell[f] = classifyRgb(r0 + (f >> 6), g0 + ((f >> 3) & 7), b0 + (f & 7));
+      uniform = uniform && cell[f] == cell[0];
     }
+    if (uniform) {
+      cellBlock_[i] = cell[0];
+      continue;
+    }
+    cellBlock_[i] = static_cast<std::uint16_t>(blocks_.size() / 512);
+    blocks_.insert(blocks_.end(), cell, cell + 512);
+    ++mixedCells_;
   }
   return Status::ok();
 }
@@ -77,11 +77,8 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
     std::uint8_t* out = labels.row(y);
-    // One table read a pixel; the exact fallback is taken only on box boundaries.
-    for (int x = 0; x < w; ++x, in += 3) {
-      const std::uint8_t c = rgbCells_[cellIndex(in[0], in[1], in[2])];
-      out[x] = c != kMixed ? c : classifyRgb(in[0], in[1], in[2]);
-    }
+    // Two dependent table reads a pixel and no branch, whatever the colours.
+    for (int x = 0; x < w; ++x, in += 3) out[x] = labelRgb(in[0], in[1], in[2]);
   }
 }
 
@@ -100,12 +97,6 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
     }
   }
   return true;
-}
-
-double ClassTable::mixedCellFraction() const {
-  int mixed = 0;
-  for (std::uint8_t c : rgbCells_) mixed += c == kMixed ? 1 : 0;
-  return mixed / 32768.0;
 }
 
 }  // namespace cuboid

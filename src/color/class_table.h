@@ -19,14 +19,15 @@ namespace cuboid {
 /// Overlap rule: where boxes of several classes contain the pixel, the class listed FIRST in
 /// the configuration wins (so a configuration orders classes by priority).
 ///
-/// Speed: a 32 KiB table over RGB quantised to 5 bits a channel (and one over YUV) holds the
-/// label of every 8x8x8 cell whose 512 colours all get the same label; cells on a box
-/// boundary hold kMixed and fall back to the exact per-pixel test. The result is therefore
-/// exactly the per-pixel HSV test, at about one table read a pixel. configure() builds the
-/// tables by evaluating all 2^24 colours of each space (tens of milliseconds, set-up only).
+/// Speed: a two-level table over RGB. The top 5 bits of each channel pick one of 32768 cells
+/// of 8x8x8 colours; each cell points to a 512-byte block holding the label of every colour
+/// in it. Cells whose colours all share one label point to a shared constant block, so only
+/// cells on a box boundary own a block (about 13 % with the defaults, ~2 MiB). The label is
+/// then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
+/// configure() builds the tables by evaluating all 2^24 colours (set-up only). YUYV pixels
+/// are converted with yuvToRgb (BT.601) and then looked up.
 class ClassTable {
 public:
-  static constexpr std::uint8_t kMixed = 0xFF;
   static constexpr int kMaxBoxes = 64;
 
   /// Builds the tables. Errors: InvalidArgument when there are no classes or more than 254,
@@ -38,21 +39,18 @@ public:
     const std::uint64_t bits = hueBits_[p.h] & satBits_[p.s] & valBits_[p.v];
     return bits == 0 ? std::uint8_t{0} : boxLabel_[__builtin_ctzll(bits)];
   }
-  /// Exact label of one RGB colour.
+  /// Exact label of one RGB colour, computed (no table).
   std::uint8_t classifyRgb(int r, int g, int b) const { return classifyHsv(rgbToHsv(r, g, b)); }
-  /// Exact label of one YUV sample (BT.601, yuvToRgb).
-  std::uint8_t classifyYuv(int y, int u, int v) const {
-    const Rgb8 p = yuvToRgb(y, u, v);
-    return classifyRgb(p.r, p.g, p.b);
-  }
-  /// Fast label of one RGB colour through the cell table; always equals classifyRgb().
+  /// Label of one RGB colour through the table; always equals classifyRgb() once configured.
   std::uint8_t labelRgb(int r, int g, int b) const {
-    const std::uint8_t c = rgbCells_[cellIndex(r, g, b)];
-    return c != kMixed ? c : classifyRgb(r, g, b);
+    const std::size_t cell = static_cast<std::size_t>(((r >> 3) << 10) | ((g >> 3) << 5) | (b >> 3));
+    const std::size_t fine = static_cast<std::size_t>(((r & 7) << 6) | ((g & 7) << 3) | (b & 7));
+    return blocks_[(static_cast<std::size_t>(cellBlock_[cell]) << 9) | fine];
   }
+  /// Label of one YUV sample (BT.601 studio swing, yuvToRgb).
   std::uint8_t labelYuv(int y, int u, int v) const {
-    const std::uint8_t c = yuvCells_[cellIndex(y, u, v)];
-    return c != kMixed ? c : classifyYuv(y, u, v);
+    const Rgb8 p = yuvToRgb(y, u, v);
+    return labelRgb(p.r, p.g, p.b);
   }
 
   /// Labels a whole image into `labels` (same size; else nothing is written). No heap.
@@ -62,19 +60,20 @@ public:
   bool labelYuyvImage(const ImageView<const std::uint8_t>& yuyv, const ImageView<std::uint8_t>& labels) const;
 
   int classCount() const { return classCount_; }
-  /// Fraction of table cells that need the exact fallback (a measure of boundary density).
-  double mixedCellFraction() const;
+  /// Fraction of cells that own a block (lie on a box boundary).
+  double mixedCellFraction() const { return static_cast<double>(mixedCells_) / 32768.0; }
+  /// Bytes of the lookup tables.
+  std::size_t tableBytes() const { return blocks_.size() + sizeof cellBlock_; }
 
 private:
-  static int cellIndex(int a, int b, int c) { return ((a >> 3) << 10) | ((b >> 3) << 5) | (c >> 3); }
-
   std::uint64_t hueBits_[180] = {};
   std::uint64_t satBits_[256] = {};
   std::uint64_t valBits_[256] = {};
   std::uint8_t boxLabel_[kMaxBoxes] = {};
-  std::uint8_t rgbCells_[32768] = {};
-  std::uint8_t yuvCells_[32768] = {};
+  std::uint16_t cellBlock_[32768] = {};
+  std::vector<std::uint8_t> blocks_ = std::vector<std::uint8_t>(512, 0);  ///< 512 labels a block
   int classCount_ = 0;
+  int mixedCells_ = 0;
 };
 
 }  // namespace cuboid

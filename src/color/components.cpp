@@ -44,6 +44,14 @@ Status ComponentLabeler::configure(int width, int height, int maxComponents) {
   stats_.reset(new ComponentStats[static_cast<std::size_t>(maxComponents)]());
   statCount_ = 0;
   map_.allocate(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) map_.at(x, y) = -1;
+  paintLo_.reset(new std::int32_t[static_cast<std::size_t>(height)]);
+  paintHi_.reset(new std::int32_t[static_cast<std::size_t>(height)]);
+  for (int y = 0; y < height; ++y) {
+    paintLo_[y] = width;
+    paintHi_[y] = -1;
+  }
   return Status::ok();
 }
 
@@ -147,21 +155,36 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
     }
   }
 
-  // Pass 2b: statistics from closed-form run sums, and the component map, one write a pixel.
+  // Pass 2b: statistics from closed-form run sums, and the component map. Only the span of
+  // each row that holds kept regions now, or held them last frame, is rewritten: background
+  // rows cost nothing (the map is -1 there already), which saves most of the 4-byte-a-pixel
+  // writes on a typical frame.
   for (int y = 0; y < height_; ++y) {
+    const std::int32_t rBegin = rowStart_[y], rEnd = rowStart_[y + 1];
+    int lo = w, hi = -1;
+    for (std::int32_t r = rBegin; r < rEnd; ++r) {
+      if (runComp_[r] < 0) continue;
+      if (lo == w) lo = runs_[r].x0;
+      hi = runs_[r].x1;
+    }
+    const int a = lo < paintLo_[y] ? lo : paintLo_[y];
+    const int b = hi > paintHi_[y] ? hi : paintHi_[y];
+    paintLo_[y] = lo;
+    paintHi_[y] = hi;
+    if (a > b) continue;
     std::int32_t* out = map_.row(y);
-    int x = 0;
-    for (std::int32_t r = rowStart_[y]; r < rowStart_[y + 1]; ++r) {
-      const Run run = runs_[r];
+    int x = a;
+    for (std::int32_t r = rBegin; r < rEnd; ++r) {
       const std::int32_t id = runComp_[r];
+      if (id < 0) continue;
+      const Run run = runs_[r];
       for (; x < run.x0; ++x) out[x] = -1;
       for (; x <= run.x1; ++x) out[x] = id;
-      if (id < 0) continue;
       ComponentStats& s = stats_[id];
-      const std::int64_t a = run.x0, b = run.x1, len = b - a + 1, yy = y;
-      const std::int64_t sx = (a + b) * len / 2;
-      // sum of k^2 for k = a..b via k(k+1)(2k+1)/6 differences
-      const std::int64_t sxx = b * (b + 1) * (2 * b + 1) / 6 - (a - 1) * a * (2 * a - 1) / 6;
+      const std::int64_t x0 = run.x0, x1 = run.x1, len = x1 - x0 + 1, yy = y;
+      const std::int64_t sx = (x0 + x1) * len / 2;
+      // sum of k^2 for k = x0..x1 via k(k+1)(2k+1)/6 differences
+      const std::int64_t sxx = x1 * (x1 + 1) * (2 * x1 + 1) / 6 - (x0 - 1) * x0 * (2 * x0 - 1) / 6;
       if (s.areaPx == 0) s.startY = y;
       s.areaPx += static_cast<int>(len);
       s.sumX += sx;
@@ -174,7 +197,7 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       if (y < s.bbox[1]) s.bbox[1] = y;
       s.bbox[3] = y;
     }
-    for (; x < w; ++x) out[x] = -1;
+    for (; x <= b; ++x) out[x] = -1;
   }
   return counts;
 }

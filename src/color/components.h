@@ -83,6 +83,7 @@ private:
   std::unique_ptr<UfNode[]> uf_;
   std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none
   std::unique_ptr<std::int32_t[]> rowStart_;  ///< first run of each row, height + 1 entries
+  std::unique_ptr<std::int32_t[]> paintLo_, paintHi_;  ///< per row: columns painted last frame
   std::unique_ptr<ComponentStats[]> stats_;
   int statCount_ = 0;
   Image<std::int32_t> map_;

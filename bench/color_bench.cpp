@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// Colour-stage benchmarks on seeded 640x360 scenes (grass, sand, five bricks, noise), RGB and YUYV.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "color/color_stage.h"
+#include "tests/color/synthetic_scene.h"
+
+namespace cuboid {
+namespace {
+
+constexpr int kWidth = 640, kHeight = 360;
+
+// A few differently seeded scenes, so one lucky frame does not decide the number.
+struct Scenes {
+  std::vector<Image<Rgb8>> rgb;
+  std::vector<std::vector<std::uint8_t>> yuyv;
+  Scenes() {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      rgb.emplace_back(kWidth, kHeight);
+      (void)test::paintScene(rgb.back(), seed);
+      yuyv.push_back(test::toYuyv(rgb.back()));
+    }
+  }
+};
+
+const Scenes& scenes() {
+  static const Scenes s;
+  return s;
+}
+
+void BM_ColorStageRgb(benchmark::State& state) {
+  ColorStage stage;
+  if (!stage.configure(Config::defaults(), kWidth, kHeight).isOk()) state.SkipWithError("configure failed");
+  const Scenes& s = scenes();
+  std::size_t i = 0, candidates = 0;
+  for (auto _ : state) {
+    Frame f;
+    f.rgb = s.rgb[i++ % s.rgb.size()].view();
+    FrameStats stats;
+    candidates = stage.process(f, stats).size();
+    benchmark::DoNotOptimize(candidates);
+  }
+  state.counters["candidates"] = static_cast<double>(candidates);
+  state.counters["mixed_cells"] = stage.classTable().mixedCellFraction();
+}
+
+void BM_ColorStageYuyv(benchmark::State& state) {
+  ColorStage stage;
+  if (!stage.configure(Config::defaults(), kWidth, kHeight).isOk()) state.SkipWithError("configure failed");
+  const Scenes& s = scenes();
+  std::size_t i = 0, candidates = 0;
+  for (auto _ : state) {
+    Frame f;
+    f.colorFormat = ColorFormat::Yuyv;
+    const std::vector<std::uint8_t>& y = s.yuyv[i++ % s.yuyv.size()];
+    f.yuyv = ImageView<const std::uint8_t>{kWidth, kHeight, kWidth * 2u, y.data()};
+    FrameStats stats;
+    candidates = stage.process(f, stats).size();
+    benchmark::DoNotOptimize(candidates);
+  }
+  state.counters["candidates"] = static_cast<double>(candidates);
+}
+
+// The parts on their own: class labelling, and components on a labelled frame.
+void BM_ClassLabelRgb(benchmark::State& state) {
+  ClassTable table;
+  if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  Image<std::uint8_t> labels(kWidth, kHeight);
+  const Scenes& s = scenes();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    table.labelImage(s.rgb[i++ % s.rgb.size()].view(), labels.view());
+    benchmark::DoNotOptimize(labels.row(0));
+  }
+}
+
+void BM_Components(benchmark::State& state) {
+  ClassTable table;
+  if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  Image<std::uint8_t> labels(kWidth, kHeight);
+  table.labelImage(scenes().rgb[0].view(), labels.view());
+  ComponentLabeler lab;
+  if (!lab.configure(kWidth, kHeight, 4096).isOk()) state.SkipWithError("configure failed");
+  for (auto _ : state) {
+    const ComponentLabeler::Counts c = lab.label(labels.view().asConst(), 60);
+    benchmark::DoNotOptimize(c);
+  }
+}
+
+void BM_ClassTableConfigure(benchmark::State& state) {
+  const Config cfg = Config::defaults();
+  ClassTable table;
+  for (auto _ : state) {
+    const Status st = table.configure(cfg.classes);
+    benchmark::DoNotOptimize(st.isOk());
+  }
+}
+
+// Repetitions give the median the issue asks for (reported as *_median).
+BENCHMARK(BM_ColorStageRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ColorStageYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassLabelRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_Components)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassTableConfigure)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+}  // namespace cuboid
+
+BENCHMARK_MAIN();
