@@ -28,3 +28,15 @@ add_library(cuboid::synth ALIAS cuboid_synth)
 target_link_libraries(cuboid_synth PUBLIC cuboid_core cuboid_io)
 cuboid_set_options(cuboid_synth)
 add_subdirectory(synth)
+
+# cuboid_eval: scoring detections against truth (RECORDING.md "Scoring").
+add_library(cuboid_eval STATIC eval/scoring.cpp)
+add_library(cuboid::eval ALIAS cuboid_eval)
+target_link_libraries(cuboid_eval PUBLIC cuboid_io)
+cuboid_set_options(cuboid_eval)
+
+# cuboid_overlay: annotated PNG overlays of detections (for people, not for the loop).
+add_library(cuboid_overlay STATIC overlay/draw.cpp overlay/overlay.cpp overlay/png.cpp)
+add_library(cuboid::overlay ALIAS cuboid_overlay)
+target_link_libraries(cuboid_overlay PUBLIC cuboid_core)
+cuboid_set_options(cuboid_overlay)

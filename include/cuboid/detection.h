@@ -32,7 +32,11 @@ enum class Counter : int {
   DroppedClusters,        ///< clusters lost to the cluster capacity
   RejectedHeight,         ///< clusters whose height above ground fits no brick level
   RejectedArea,           ///< clusters whose outline does not fit the class's L x W
+  RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
+  RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   // Output.
+  BadFrameSize,           ///< frames whose images do not have the calibration's sizes
+  DuplicateDetections,    ///< detections merged because two candidates confirmed one top
   DroppedDetections,      ///< detections beyond the output capacity
   DroppedOutputRegions,   ///< unconfirmed regions beyond the output capacity
   kCount
@@ -54,6 +58,7 @@ struct Detection {
   float yawRad = 0;              ///< long axis angle in the ground plane, radians, (-pi/2, pi/2]
   float heightM = 0;             ///< top face above ground, metres
   float score = 0;               ///< 0..1, higher is more certain
+  float cornersPx[4][2] = {};    ///< top-face rectangle corners projected into the colour image
 };
 
 /// A colour candidate that geometry did not confirm.
