@@ -150,21 +150,21 @@ int ColorStage::coveredPixels(const Candidate& c) {
       // same-coloured, merged with them: it casts no votes, so what lies in it still goes
       // to the depth stage (which finds the bricks, or rejects them, on geometry).
       if (spansFrame(k)) continue;
+      // Another class votes only on what lies wholly inside its box: a fragment of its own
+      // brick (hue-boundary pixels, a plate). A brick of another colour that merely overlaps
+      // the rectangle of a region merged with ground texture keeps its chance.
+      if (k.classId != c.classId &&
+          (c.bbox[0] < k.bbox[0] || c.bbox[1] < k.bbox[1] || c.bbox[2] > k.bbox[2] || c.bbox[3] > k.bbox[3]))
+        continue;
+      // The vote region is the kept candidate's tight rotated rectangle, for both classes.
+      // (The thesis voted with enlarged boxes; that drops a brick lying next to a larger one
+      // of the same colour. Fragments of one brick that survive are sent twice and merged
+      // as duplicates after geometry.)
+      if (y < k.bbox[1] || y > k.bbox[3]) continue;
       int lo = 0, hi = -1;
-      if (k.classId == c.classId) {
-        if (y < k.roi[1] || y > k.roi[3]) continue;
-        lo = k.roi[0];
-        hi = k.roi[2];
-      } else {
-        // Another class votes only on what lies wholly inside its box: a fragment of its
-        // own brick (hue-boundary pixels, a plate). A brick of another colour that merely
-        // overlaps the rectangle of a region merged with ground texture keeps its chance.
-        if (c.bbox[0] < k.bbox[0] || c.bbox[1] < k.bbox[1] || c.bbox[2] > k.bbox[2] || c.bbox[3] > k.bbox[3]) continue;
-        if (y < k.bbox[1] || y > k.bbox[3]) continue;
-        float xs[4], ys[4];
-        k.rect.corners(xs, ys);
-        if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
-      }
+      float xs[4], ys[4];
+      k.rect.corners(xs, ys);
+      if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
       lo = std::max(lo, c.bbox[0]);
       hi = std::min(hi, c.bbox[2]);
       if (lo > hi) continue;

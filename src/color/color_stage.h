@@ -40,13 +40,12 @@ struct Candidate {
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
 ///     pixels are covered by the vote regions of candidates kept before it, where
-///       - a kept candidate of the SAME class covers its enlarged box (roi): fragments of one
-///         brick (the differently painted magnet plate, highlights) would only send the same
-///         depth ROI twice (the thesis rule: the regions that vote are the enlarged boxes);
-///       - a kept candidate of ANOTHER class covers its tight rotated rectangle only, and
-///         only for candidates whose box lies wholly inside its box, so a
-///         brick of another colour lying beside it keeps its pixels, while a fragment of
-///         another class inside it (hue-boundary pixels, a plate of another hue) is voted out.
+///       - a kept candidate covers its tight rotated rectangle (the thesis voted with the
+///         enlarged boxes; that drops a brick lying next to a larger one of its colour, so
+///         fragments of one brick are instead sent twice and merged after geometry);
+///       - a candidate of ANOTHER class is only voted on when its box lies wholly inside the
+///         kept one's box (a fragment: hue-boundary pixels, a plate of another hue), so a
+///         brick beside a region merged with ground texture keeps its chance.
 ///     A candidate spanning the frame (a quarter of it, or touching three borders) casts no
 ///     votes: it may be ground (grass) with bricks in it.
 ///  5. up to maxCandidates kept candidates, largest first.

@@ -175,27 +175,30 @@ TEST(ColorStage, GrassTextureIsDropped) {
   EXPECT_EQ(c[0].classId, 2);
 }
 
-TEST(ColorStage, SameClassFragmentIsVotedOut) {
+TEST(ColorStage, SameClassFragmentInsideIsVotedOutNeighbourIsNot) {
   Image<Rgb8> img(160, 100);
   test::fill(img, kGrey);
-  test::paintRotatedRect(img, 60, 50, 60, 20, 0.0, kRed);
-  test::paintRotatedRect(img, 96, 50, 8, 12, 0.0, kRed);  // 2 px gap: inside the big one's roi
+  test::paintRotatedRect(img, 60, 50, 60, 30, 0.0, kRed);
+  test::paintRotatedRect(img, 60, 50, 30, 14, 0.0, kGrey);  // a hole (e.g. an off-shade plate)...
+  test::paintRotatedRect(img, 60, 50, 14, 6, 0.0, kRed);    // ...with a red island: a fragment
+  test::paintRotatedRect(img, 106, 50, 20, 12, 0.0, kRed);  // 2 px gap: another red brick
   ColorStage stage;
   Config cfg = Config::defaults();
   cfg.color.minAreaPx = 20;
   ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
   FrameStats s;
   Span<const Candidate> c = runOnce(stage, img, s);
-  EXPECT_EQ(s.get(Counter::Candidates), 2u);
+  EXPECT_EQ(s.get(Counter::Candidates), 3u);
   EXPECT_EQ(s.get(Counter::VotedOut), 1u);
-  ASSERT_EQ(c.size(), 1u);
+  ASSERT_EQ(c.size(), 2u);
   EXPECT_GT(c[0].areaPx, 1000);
+  EXPECT_NEAR(c[1].centroid[0], 106.f, 1.5f);  // the neighbour survived, the island did not
   // With the threshold at 100 % nothing is voted out.
   cfg.color.voteMaxOverlap = 1.0f;
   ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
   FrameStats s2;
   c = runOnce(stage, img, s2);
-  EXPECT_EQ(c.size(), 2u);
+  EXPECT_EQ(c.size(), 3u);
   EXPECT_EQ(s2.get(Counter::VotedOut), 0u);
 }
 

@@ -20,12 +20,11 @@ std::size_t countLines(const std::string& s) {
   return n;
 }
 
-// A copy of the sample recording that a test may damage.
-std::string copyOfSample(const char* tag) {
+// A small synthetic recording that a test may damage (4 frames, numbered 0..3).
+std::string scratchRecording(const char* tag) {
   const std::string dir = makeTempDir(tag);
-  const std::string cmd = "cp " + shellQuote(sample()) + "/camera.json " + shellQuote(sample()) + "/*.ppm " +
-                          shellQuote(sample()) + "/*.pgm " + shellQuote(dir);
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const CommandResult r = runCuboid("synth --scene easy --frames 4 --seed 3 --force --out " + shellQuote(dir));
+  EXPECT_EQ(r.exitCode, 0) << r.err;
   return dir;
 }
 
@@ -88,7 +87,7 @@ TEST(Cli, FrameRangeSelectsFrames) {
 }
 
 TEST(Cli, OneBadFrameDoesNotLoseTheRest) {
-  const std::string dir = copyOfSample("badframe");
+  const std::string dir = scratchRecording("badframe");
   // Truncate one colour frame and delete the depth half of another.
   {
     const std::string ppm = dir + "/000001.color.ppm";
@@ -96,10 +95,9 @@ TEST(Cli, OneBadFrameDoesNotLoseTheRest) {
     std::ofstream(ppm, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
   }
   ASSERT_EQ(std::system(("rm " + shellQuote(dir + "/000002.depth.pgm")).c_str()), 0);
-  const CommandResult good = runCuboid("detect " + shellQuote(sample()));
   const CommandResult r = runCuboid("detect " + shellQuote(dir));
   EXPECT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ(countLines(r.out), countLines(good.out) - 2);
+  EXPECT_EQ(countLines(r.out), 2u);
   EXPECT_NE(r.err.find("000001.color.ppm"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("000002"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("{\"frame\": 1,"), std::string::npos);
@@ -107,7 +105,7 @@ TEST(Cli, OneBadFrameDoesNotLoseTheRest) {
 }
 
 TEST(Cli, BrokenCalibrationStopsTheRunNamingTheKey) {
-  const std::string dir = copyOfSample("badcalib");
+  const std::string dir = scratchRecording("badcalib");
   std::string json = readFile(dir + "/camera.json");
   const std::size_t at = json.find("\"fx\"");
   ASSERT_NE(at, std::string::npos);
