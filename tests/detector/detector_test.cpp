@@ -1,0 +1,216 @@
+// SPDX-License-Identifier: MIT
+// The detector end to end in-process: no allocation, determinism, degenerate input,
+// real scenes without bricks, and accuracy on synthetic scenes.
+#include "cuboid/detector.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "alloc_guard.h"
+#include "drivers/replay_source.h"
+#include "eval/scoring.h"
+#include "io/detection_jsonl.h"
+#include "platform/sys.h"
+#include "synth/scene_generator.h"
+#include "test_paths.h"
+
+namespace cuboid {
+namespace {
+
+struct Rendered {
+  Image<Rgb8> color;
+  Image<std::uint16_t> depth;
+  io::TruthFrame truth;
+};
+
+std::vector<Rendered> render(const char* scene, std::uint64_t seed, int frames, CameraCalibration* calib) {
+  const synth::SceneSpec* spec = synth::findScene(scene);
+  EXPECT_NE(spec, nullptr) << scene;
+  synth::SceneGenerator gen(*spec, seed);
+  *calib = gen.calibration();
+  std::vector<Rendered> out(static_cast<std::size_t>(frames));
+  for (int i = 0; i < frames; ++i) {
+    Rendered& r = out[static_cast<std::size_t>(i)];
+    r.color.allocate(calib->color.width, calib->color.height);
+    r.depth.allocate(calib->depth.width, calib->depth.height);
+    EXPECT_TRUE(gen.render(static_cast<std::uint32_t>(i), r.color.view(), r.depth.view(), r.truth).isOk());
+  }
+  return out;
+}
+
+Frame frameOf(const Rendered& r, std::uint32_t number) {
+  Frame f;
+  f.number = number;
+  f.colorFormat = ColorFormat::Rgb8;
+  f.rgb = r.color.view();
+  f.depth = r.depth.view();
+  return f;
+}
+
+std::string line(Detector& d, const FrameResult& r) {
+  static char buf[io::kMaxDetectionLine];
+  const std::size_t n =
+      io::formatDetectionLine(r, d.classNames(), MutableByteSpan(reinterpret_cast<unsigned char*>(buf), sizeof buf));
+  // Drop the timing, which differs run to run.
+  std::string s(buf, n);
+  const std::size_t ms = s.find("\"ms\": ");
+  const std::size_t comma = s.find(", ", ms);
+  return s.substr(0, ms) + s.substr(comma + 2);
+}
+
+TEST(Detector, ProcessNeverAllocates) {
+  CameraCalibration calib;
+  const std::vector<Rendered> frames = render("hard", 5, 3, &calib);
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(d.isOk()) << d.status().message();
+  (void)d.value()->process(frameOf(frames[0], 0));  // first touch of every buffer outside the guard
+  std::size_t detections = 0;
+  const std::size_t allocs = test::countAllocations([&] {
+    for (int i = 0; i < 100; ++i) {
+      const FrameResult r = d.value()->process(frameOf(frames[static_cast<std::size_t>(i % 3)], static_cast<std::uint32_t>(i)));
+      detections += r.detections.size();
+    }
+  });
+  EXPECT_EQ(allocs, 0u);
+  EXPECT_GT(detections, 0u) << "the frames must exercise the geometry stage";
+}
+
+TEST(Detector, SameInputSameOutput) {
+  CameraCalibration calib;
+  const std::vector<Rendered> frames = render("medium", 9, 3, &calib);
+  Result<std::unique_ptr<Detector>> a = Detector::create(Config::defaults(), calib);
+  Result<std::unique_ptr<Detector>> b = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(a.isOk() && b.isOk());
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const std::string la = line(*a.value(), a.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i))));
+      const std::string lb = line(*b.value(), b.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i))));
+      EXPECT_EQ(la, lb);
+    }
+  }
+}
+
+TEST(Detector, WrongFrameSizeIsCountedNotCrashed) {
+  CameraCalibration calib;
+  const std::vector<Rendered> frames = render("easy", 1, 1, &calib);
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(d.isOk());
+  Image<Rgb8> small(100, 50);
+  Frame f = frameOf(frames[0], 0);
+  f.rgb = small.view().asConst();
+  FrameResult r = d.value()->process(f);
+  EXPECT_EQ(r.stats.get(Counter::BadFrameSize), 1u);
+  EXPECT_TRUE(r.detections.empty());
+  f = frameOf(frames[0], 0);
+  f.depth = ImageView<const std::uint16_t>{};
+  r = d.value()->process(f);
+  EXPECT_EQ(r.stats.get(Counter::BadFrameSize), 1u);
+  f.colorFormat = ColorFormat::Yuyv;  // announced YUYV, none given
+  f.depth = frames[0].depth.view();
+  r = d.value()->process(f);
+  EXPECT_EQ(r.stats.get(Counter::BadFrameSize), 1u);
+}
+
+TEST(Detector, AllZeroDepthGivesRegionsOnly) {
+  CameraCalibration calib;
+  std::vector<Rendered> frames = render("easy", 2, 1, &calib);
+  for (int y = 0; y < frames[0].depth.height(); ++y)
+    for (int x = 0; x < frames[0].depth.width(); ++x) frames[0].depth.at(x, y) = 0;
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(d.isOk());
+  const FrameResult r = d.value()->process(frameOf(frames[0], 0));
+  EXPECT_TRUE(r.detections.empty());
+  EXPECT_GT(r.regions.size(), 0u) << "colour candidates without depth are reported as regions";
+}
+
+TEST(Detector, BadCalibrationAndConfigAreRefusedByName) {
+  CameraCalibration calib;
+  (void)render("easy", 2, 1, &calib);
+  CameraCalibration bad = calib;
+  bad.color.fx = std::nan("");
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), bad);
+  ASSERT_FALSE(d.isOk());
+  EXPECT_NE(std::string(d.status().message()).find("color.fx"), std::string::npos) << d.status().message();
+  Config c = Config::defaults();
+  c.capacities.maxDetections = 0;
+  d = Detector::create(c, calib);
+  ASSERT_FALSE(d.isOk());
+  EXPECT_NE(std::string(d.status().message()).find("capacities.maxDetections"), std::string::npos);
+}
+
+TEST(Detector, TinyCapacitiesAreCountedNotCrashed) {
+  CameraCalibration calib;
+  const std::vector<Rendered> frames = render("hard", 4, 2, &calib);
+  Config c = Config::defaults();
+  c.capacities.maxCandidates = 1;
+  c.capacities.maxDetections = 1;
+  c.capacities.maxRegions = 0;
+  Result<std::unique_ptr<Detector>> d = Detector::create(c, calib);
+  ASSERT_TRUE(d.isOk()) << d.status().message();
+  std::uint32_t dropped = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const FrameResult r = d.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i)));
+    EXPECT_LE(r.detections.size(), 1u);
+    EXPECT_TRUE(r.regions.empty());
+    dropped += r.stats.get(Counter::DroppedRegions) + r.stats.get(Counter::DroppedOutputRegions);
+  }
+  EXPECT_GT(dropped, 0u);
+}
+
+TEST(Detector, RealScenesWithoutBricksGiveNoDetections) {
+  CUBOID_REALDATA_DIR_OR_SKIP(root);
+  std::size_t frames = 0;
+  for (const char* name : {"pcl_box_on_carpet", "pcl_mosd_boxes", "pcl_tabletop_milk", "pcl_tabletop_mug", "tum_desk"}) {
+    SCOPED_TRACE(name);
+    Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), (root + "/" + name).c_str());
+    ASSERT_TRUE(src.isOk()) << src.status().message();
+    Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), src.value()->calibration());
+    ASSERT_TRUE(d.isOk()) << d.status().message();
+    Frame f;
+    for (;;) {
+      Result<SourceState> st = src.value()->next(f);
+      ASSERT_TRUE(st.isOk()) << st.status().message();
+      if (st.value() == SourceState::End) break;
+      ASSERT_EQ(st.value(), SourceState::Frame) << src.value()->lastSkip().message();
+      const FrameResult r = d.value()->process(f);
+      EXPECT_EQ(r.detections.size(), 0u) << "frame " << f.number << ": " << line(*d.value(), r);
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 20u);
+}
+
+// Accuracy on fresh synthetic scenes (not the ones used for tuning): precision, recall and
+// centre error against the generator's truth, scored by RECORDING.md's rules.
+void expectAccuracy(const char* scene, std::uint64_t seed, int count, double minPrecision, double minRecall,
+                    double maxMeanErrorM) {
+  CameraCalibration calib;
+  const std::vector<Rendered> frames = render(scene, seed, count, &calib);
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(d.isOk());
+  eval::Score score;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const FrameResult r = d.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i)));
+    const std::string text = line(*d.value(), r);
+    Result<io::ParsedFrame> parsed =
+        io::parseDetectionLine(ByteSpan(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+    ASSERT_TRUE(parsed.isOk()) << parsed.status().message();
+    score.addFrame(parsed.value(), &frames[i].truth);
+  }
+  EXPECT_GT(score.all.visible, 0u);
+  EXPECT_GE(score.all.precision(), minPrecision) << scene << ": " << score.all.falsePositives << " false positives";
+  EXPECT_GE(score.all.recall(), minRecall) << scene << ": " << score.all.correct + score.all.drifted << " of "
+                                           << score.all.visible;
+  EXPECT_LE(score.all.meanErrorM(), maxMeanErrorM) << scene;
+  EXPECT_TRUE(score.confusions.empty()) << scene;
+}
+
+TEST(DetectorAccuracy, EasyScenes) { expectAccuracy("easy", 101, 6, 1.0, 0.95, 0.02); }
+TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.90, 0.02); }
+TEST(DetectorAccuracy, CloseScenes) { expectAccuracy("close", 103, 6, 1.0, 0.90, 0.02); }
+
+}  // namespace
+}  // namespace cuboid
