@@ -27,7 +27,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 if(CUBOID_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
+  if(CMAKE_CROSSCOMPILING)
+    include(CuboidCrossGTest)  # target GoogleTest: multiarch package, else built from source
+  else()
+    find_package(GTest REQUIRED)
+  endif()
   include(GoogleTest)
 endif()
 

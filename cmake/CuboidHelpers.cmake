@@ -7,6 +7,13 @@ function(cuboid_set_options target)
     -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
     -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  # Bit-identical results on x86-64 and ARM (docs/ARM.md): GCC's default for GNU C++ is
+  # -ffp-contract=fast, which fuses a*b+c into one FMA instruction wherever the target has
+  # one. aarch64 always has FMA (fmadd/fmla), so it rounds once where x86-64 (SSE2 baseline,
+  # no FMA) rounds twice, and results differ in the last bits. "off" keeps every multiply
+  # and add separately rounded as written, on every target. (Explicit intrinsics are not
+  # covered: see docs/ARM.md on Eigen's NEON pmadd.)
+  target_compile_options(${target} PRIVATE -ffp-contract=off)
   if(CUBOID_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -25,9 +25,14 @@ struct ImageView {
   T* data = nullptr;
 
   bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
+  /// Rows are T-aligned when data is and strideBytes is a multiple of alignof(T) (Image
+  /// guarantees both). The cast goes through void* because a direct byte-to-T cast trips
+  /// -Wcast-align on strict-alignment targets (armhf) although it is correct here.
   T* row(int y) const {
-    return reinterpret_cast<T*>(reinterpret_cast<std::conditional_t<std::is_const_v<T>, const unsigned char*, unsigned char*>>(data) +
-                                static_cast<std::size_t>(y) * strideBytes);
+    using Byte = std::conditional_t<std::is_const_v<T>, const unsigned char, unsigned char>;
+    using Void = std::conditional_t<std::is_const_v<T>, const void, void>;
+    Byte* bytes = reinterpret_cast<Byte*>(data) + static_cast<std::size_t>(y) * strideBytes;
+    return static_cast<T*>(static_cast<Void*>(bytes));
   }
   T& at(int x, int y) const { return row(y)[x]; }
   bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
@@ -58,7 +63,7 @@ public:
     storage_.reset(new unsigned char[bytes]());
     const auto addr = reinterpret_cast<std::uintptr_t>(storage_.get());
     unsigned char* base = storage_.get() + ((kRowAlignment - addr % kRowAlignment) % kRowAlignment);
-    view_ = ImageView<T>{width, height, stride, reinterpret_cast<T*>(base)};
+    view_ = ImageView<T>{width, height, stride, static_cast<T*>(static_cast<void*>(base))};  // 64-aligned
   }
 
   int width() const { return view_.width; }
