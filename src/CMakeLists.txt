@@ -8,6 +8,11 @@ target_include_directories(cuboid_core PUBLIC
 target_link_libraries(cuboid_core PUBLIC Eigen3::Eigen)
 # Lets the allocation guard switch Eigen's heap off at run time (Eigen/src/Core/util/Memory.h).
 target_compile_definitions(cuboid_core PUBLIC EIGEN_RUNTIME_NO_MALLOC EIGEN_MPL2_ONLY)
+# Bit-identical results on x86-64, aarch64 and armhf (docs/ARM.md): Eigen's NEON pmadd is an
+# explicit fused multiply-add (vfmaq_f32) that -ffp-contract=off cannot reach, and SSE vs
+# scalar (armhf) code sums in different orders. Scalar Eigen is the same code everywhere;
+# PUBLIC so every translation unit that sees Eigen types agrees (ODR).
+target_compile_definitions(cuboid_core PUBLIC EIGEN_DONT_VECTORIZE)
 cuboid_set_options(cuboid_core)
 
 add_subdirectory(core)
