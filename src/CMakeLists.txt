@@ -10,9 +10,11 @@ target_link_libraries(cuboid_core PUBLIC Eigen3::Eigen)
 target_compile_definitions(cuboid_core PUBLIC EIGEN_RUNTIME_NO_MALLOC EIGEN_MPL2_ONLY)
 # Bit-identical results on x86-64, aarch64 and armhf (docs/ARM.md): Eigen's NEON pmadd is an
 # explicit fused multiply-add (vfmaq_f32) that -ffp-contract=off cannot reach, and SSE vs
-# scalar (armhf) code sums in different orders. Scalar Eigen is the same code everywhere;
+# scalar (armhf) code sums in different orders. Scalar Eigen is the same code everywhere.
+# EIGEN_DONT_VECTORIZE alone would also drop fixed-size alignment to 0 (an ABI change vs
+# code built with default Eigen, e.g. PCL); the two ALIGN_BYTES keep it at the SSE/NEON 16.
 # PUBLIC so every translation unit that sees Eigen types agrees (ODR).
-target_compile_definitions(cuboid_core PUBLIC EIGEN_DONT_VECTORIZE)
+target_compile_definitions(cuboid_core PUBLIC EIGEN_DONT_VECTORIZE EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 cuboid_set_options(cuboid_core)
 
 add_subdirectory(core)
