@@ -40,7 +40,7 @@ if [ "$static" = 1 ]; then
   name="$name-static"
   extra=(-DCUBOID_STATIC=ON -DCUBOID_WITH_LIBUSB=OFF)
 fi
-dir="build/board-${arch}$([ "$static" = 1 ] && echo -static || true)"
+dir="build/board-${name#cuboid-}"
 jobs=$(nproc 2>/dev/null || echo 2)
 
 # 1. Configure: Release, warnings as errors, no tests (the board binary only).

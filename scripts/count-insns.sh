@@ -44,8 +44,8 @@ while [ $# -gt 0 ]; do
 done
 [ $# -ge 1 ] || { sed -n '6,9p' "$0" >&2; exit 2; }
 case "$arch" in
-  aarch64) triple=aarch64-linux-gnu; qemu=qemu-aarch64 ;;
-  armhf) triple=arm-linux-gnueabihf; qemu=qemu-arm ;;
+  aarch64) triple=aarch64-linux-gnu; qemu="qemu-aarch64" ;;
+  armhf) triple=arm-linux-gnueabihf; qemu="qemu-arm" ;;
   *) echo "count-insns: --arch must be aarch64 or armhf" >&2; exit 2 ;;
 esac
 [ -n "$arm_dir" ] || arm_dir=build/$arch-release

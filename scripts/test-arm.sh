@@ -35,8 +35,8 @@ while [ $# -gt 0 ]; do
   shift
 done
 case "$arch" in
-  aarch64) triple=aarch64-linux-gnu; qemu=qemu-aarch64 ;;
-  armhf) triple=arm-linux-gnueabihf; qemu=qemu-arm ;;
+  aarch64) triple=aarch64-linux-gnu; qemu="qemu-aarch64" ;;
+  armhf) triple=arm-linux-gnueabihf; qemu="qemu-arm" ;;
   *) echo "test-arm: --arch must be aarch64 or armhf, not '$arch'" >&2; exit 2 ;;
 esac
 jobs=${CUBOID_ARM_JOBS:-$(nproc 2>/dev/null || echo 2)}
