@@ -2,6 +2,10 @@
 # cuboid_drivers: frame sources (recording replay, V4L2 capture, D435 device commands).
 add_library(cuboid_drivers STATIC
   placeholder.cpp
+  v4l2_device.cpp
+  d435_discovery.cpp
+  d435_hwm.cpp
+  d435_calibration.cpp
 )
 add_library(cuboid::drivers ALIAS cuboid_drivers)
 target_include_directories(cuboid_drivers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

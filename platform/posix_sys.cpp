@@ -94,6 +94,40 @@ public:
 
 }  // namespace
 
+const char* errnoName(int err) {
+  switch (err < 0 ? -err : err) {
+    case EPERM: return "EPERM";
+    case ENOENT: return "ENOENT";
+    case EINTR: return "EINTR";
+    case EIO: return "EIO";
+    case ENXIO: return "ENXIO";
+    case EBADF: return "EBADF";
+    case EAGAIN: return "EAGAIN";
+    case ENOMEM: return "ENOMEM";
+    case EACCES: return "EACCES";
+    case EFAULT: return "EFAULT";
+    case EBUSY: return "EBUSY";
+    case EEXIST: return "EEXIST";
+    case ENODEV: return "ENODEV";
+    case ENOTDIR: return "ENOTDIR";
+    case EISDIR: return "EISDIR";
+    case EINVAL: return "EINVAL";
+    case ENOSPC: return "ENOSPC";
+    case ERANGE: return "ERANGE";
+    case EPIPE: return "EPIPE";
+    case EFBIG: return "EFBIG";
+    case ENOTTY: return "ENOTTY";
+    case ENAMETOOLONG: return "ENAMETOOLONG";
+    case ENOSYS: return "ENOSYS";
+    case ENOBUFS: return "ENOBUFS";
+    case ETIMEDOUT: return "ETIMEDOUT";
+    case EPROTO: return "EPROTO";
+    case EOVERFLOW: return "EOVERFLOW";
+    case ESHUTDOWN: return "ESHUTDOWN";
+    default: return "E?";
+  }
+}
+
 Sys& posixSys() {
   static PosixSys sys;
   return sys;

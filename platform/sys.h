@@ -43,6 +43,10 @@ public:
 /// The real operating system.
 Sys& posixSys();
 
+/// Symbolic name of an errno value given as either errno or -errno ("ENODEV", "EAGAIN"),
+/// or "E?" for one not in the table. For messages such as "v4l2: REQBUFS 4: EBUSY".
+const char* errnoName(int err);
+
 /// Reads a whole file into `buf` (at most `size` bytes). Returns the byte count, or -errno;
 /// -EFBIG when the file is larger than `size`.
 std::int64_t readWholeFile(Sys& sys, const char* path, void* buf, std::size_t size);
