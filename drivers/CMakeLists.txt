@@ -6,8 +6,29 @@ add_library(cuboid_drivers STATIC
   d435_discovery.cpp
   d435_hwm.cpp
   d435_calibration.cpp
+  d435_source.cpp
 )
 add_library(cuboid::drivers ALIAS cuboid_drivers)
 target_include_directories(cuboid_drivers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(cuboid_drivers PUBLIC cuboid_core cuboid_io cuboid_platform)
 cuboid_set_options(cuboid_drivers)
+
+# Optional libusb bulk HWM channel (D435.md 4.1 B); the XU channel needs no library.
+set(_cuboid_libusb FALSE)
+if(CUBOID_WITH_LIBUSB)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(LIBUSB QUIET IMPORTED_TARGET libusb-1.0)
+  endif()
+  if(LIBUSB_FOUND)
+    set(_cuboid_libusb TRUE)
+  else()
+    message(STATUS "cuboid: libusb-1.0 not found; building without the USB bulk HWM channel")
+  endif()
+endif()
+if(_cuboid_libusb)
+  target_sources(cuboid_drivers PRIVATE d435_usb.cpp)
+  target_link_libraries(cuboid_drivers PUBLIC PkgConfig::LIBUSB)
+else()
+  target_sources(cuboid_drivers PRIVATE d435_usb_none.cpp)
+endif()
