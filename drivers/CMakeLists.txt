@@ -32,3 +32,10 @@ if(_cuboid_libusb)
 else()
   target_sources(cuboid_drivers PRIVATE d435_usb_none.cpp)
 endif()
+
+# Test hook: the fake D435 (tests/drivers/fake_sys.cpp). The driver tests use it, and so does
+# the app's hidden `--fake-device DIR` option, so it is built with or without the tests.
+add_library(cuboid_fake_device STATIC ${PROJECT_SOURCE_DIR}/tests/drivers/fake_sys.cpp)
+target_include_directories(cuboid_fake_device PUBLIC ${PROJECT_SOURCE_DIR}/tests/drivers)
+target_link_libraries(cuboid_fake_device PUBLIC cuboid_drivers)
+cuboid_set_options(cuboid_fake_device)
