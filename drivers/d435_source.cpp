@@ -117,13 +117,20 @@ Status D435Source::openCamera(const char* selector, bool firstTime) {
   return startStreams();
 }
 
-Status D435Source::readDeviceCalibration() {
+Result<CameraCalibration> D435Tables::calibrationFor(int depthWidth, int depthHeight, int colorWidth,
+                                                     int colorHeight) const {
+  return buildCalibration(depthWidth, depthHeight, colorWidth, colorHeight, coeffs, rgb, haveRec ? &rec : nullptr,
+                          depthUnitsM);
+}
+
+Status readD435Tables(Sys& sys, V4l2Device& depthNode, const char* usbSysfsPath, bool useUsb, D435Tables& out) {
+  out = D435Tables{};
   // The XU channel works while uvcvideo owns the device; libusb bulk only when asked and built.
-  XuHwmTransport xu(dev_[0]);
+  XuHwmTransport xu(depthNode);
   HwmTransport* transport = &xu;
   std::unique_ptr<HwmTransport> usb;
-  if (opt_.useUsbBulkHwm) {
-    Result<std::unique_ptr<HwmTransport>> u = openUsbHwmTransport(camera_.usbPath, *sys_);
+  if (useUsb) {
+    Result<std::unique_ptr<HwmTransport>> u = openUsbHwmTransport(usbSysfsPath, sys);
     if (u.isOk()) {
       usb = std::move(u.value());
       transport = usb.get();
@@ -133,51 +140,49 @@ Status D435Source::readDeviceCalibration() {
   Result<FirmwareInfo> fw = hwm.readFirmwareInfo();
   if (!fw.isOk()) {
     Status s = fw.status();
-    return s.withContext("d435 %s", camera_.depthNode);
+    return s.withContext("d435 %s", depthNode.path());
   }
-  firmware_ = fw.value();
+  out.firmware = fw.value();
 
-  // Copy each table out of the HWM reply buffer before the next command reuses it.
-  auto readTable = [&](std::uint32_t id, std::size_t* n) -> Status {
-    Result<ByteSpan> t = hwm.readCalibrationTable(id);
-    if (!t.isOk()) return t.status();
-    *n = t.value().size() < sizeof tableBuf_ ? t.value().size() : sizeof tableBuf_;
-    std::memcpy(tableBuf_, t.value().data(), *n);
-    return Status::ok();
-  };
-  std::size_t n = 0;
-  CUBOID_TRY(readTable(kTableCoefficients, &n));
-  Result<CoefficientsTable> coeffs = parseCoefficientsTable(ByteSpan(tableBuf_, n));
+  // Step 1: the two tables. Each parse copies what it needs out of the HWM reply buffer
+  // before the next command reuses it.
+  Result<ByteSpan> t25 = hwm.readCalibrationTable(kTableCoefficients);
+  if (!t25.isOk()) return t25.status();
+  Result<CoefficientsTable> coeffs = parseCoefficientsTable(t25.value());
   if (!coeffs.isOk()) return coeffs.status();
-  coeffs_ = coeffs.value();
-  CUBOID_TRY(readTable(kTableRgb, &n));
-  Result<RgbTable> rgb = parseRgbTable(ByteSpan(tableBuf_, n));
+  out.coeffs = coeffs.value();
+  Result<ByteSpan> t32 = hwm.readCalibrationTable(kTableRgb);
+  if (!t32.isOk()) return t32.status();
+  Result<RgbTable> rgb = parseRgbTable(t32.value());
   if (!rgb.isOk()) return rgb.status();
-  rgb_ = rgb.value();
+  out.rgb = rgb.value();
 
-  // RECPARAMSGET needs FW >= 5.11.9.5 (D435.md 7.13); otherwise rect_params are used.
-  RecParamsList rec;
-  bool haveRec = false;
-  if (firmware_.atLeast(5, 11, 9, 5)) {
+  // Step 2: RECPARAMSGET needs FW >= 5.11.9.5 (D435.md 7.13); otherwise rect_params are used.
+  if (out.firmware.atLeast(5, 11, 9, 5)) {
     Result<ByteSpan> r = hwm.readRectifiedParams();
     if (r.isOk()) {
       Result<RecParamsList> l = parseRecParams(r.value());
       if (l.isOk()) {
-        rec = l.value();
-        haveRec = true;
+        out.rec = l.value();
+        out.haveRec = true;
       }
     }
   }
-  // Depth units: GET_ADV depth table when advanced mode is on, else the 1 mm default (D435.md 3).
-  double unitsM = 0.001;
+  // Step 3: depth units: GET_ADV depth table when advanced mode is on, else 1 mm (D435.md 3).
   Result<bool> adv = hwm.readAdvancedMode();
-  if (adv.isOk() && adv.value()) {
+  out.advancedMode = adv.isOk() && adv.value();
+  if (out.advancedMode) {
     Result<double> u = hwm.readDepthUnitsM();
     if (!u.isOk()) return u.status();
-    unitsM = u.value();
+    out.depthUnitsM = u.value();
   }
-  Result<CameraCalibration> c = buildCalibration(depthMode_.width, depthMode_.height, colorMode_.width,
-                                                 colorMode_.height, coeffs_, rgb_, haveRec ? &rec : nullptr, unitsM);
+  return Status::ok();
+}
+
+Status D435Source::readDeviceCalibration() {
+  CUBOID_TRY(readD435Tables(*sys_, dev_[0], camera_.usbPath, opt_.useUsbBulkHwm, tables_));
+  Result<CameraCalibration> c =
+      tables_.calibrationFor(depthMode_.width, depthMode_.height, colorMode_.width, colorMode_.height);
   if (!c.isOk()) return c.status();
   calib_ = c.value();
   return Status::ok();

@@ -15,6 +15,25 @@
 
 namespace cuboid {
 
+/// Everything read from the device over HWM at start-up.
+struct D435Tables {
+  FirmwareInfo firmware;
+  CoefficientsTable coeffs;
+  RgbTable rgb;
+  RecParamsList rec;
+  bool haveRec = false;        ///< RECPARAMSGET answered (FW >= 5.11.9.5)
+  bool advancedMode = false;   ///< UAMG said advanced mode is on
+  double depthUnitsM = 0.001;  ///< GET_ADV depth units, or the 1 mm default
+
+  /// The calibration for streams of these sizes (see buildCalibration()).
+  Result<CameraCalibration> calibrationFor(int depthWidth, int depthHeight, int colorWidth, int colorHeight) const;
+};
+
+/// Reads GVD, tables 25 and 32, RECPARAMSGET (when the FW has it), UAMG and the depth units
+/// over the XU of `depthNode` (an open depth node), or over libusb bulk first when `useUsb`
+/// and available. Errors name the command and the table. Set-up only.
+Status readD435Tables(Sys& sys, V4l2Device& depthNode, const char* usbSysfsPath, bool useUsb, D435Tables& out);
+
 /// What to do when the camera sits on a USB 2 link (848x480 depth is not offered there,
 /// D435.md 1 / 7.4).
 enum class Usb2Policy {
@@ -74,16 +93,15 @@ public:
   const Status& lastSkip() const override { return lastSkip_; }
 
   const D435Camera& camera() const { return camera_; }
-  const FirmwareInfo& firmware() const { return firmware_; }
+  const FirmwareInfo& firmware() const { return tables_.firmware; }
   const V4l2Mode& depthMode() const { return depthMode_; }
   const V4l2Mode& colorMode() const { return colorMode_; }
   /// Non-empty when the mode was lowered for USB 2, or calibration fell back (e.g. no
   /// RECPARAMSGET): a sentence for the log.
   const char* modeNote() const { return modeNote_; }
   const D435Stats& stats() const { return stats_; }
-  /// The raw tables as read (for `cuboid info`).
-  const CoefficientsTable& coefficientsTable() const { return coeffs_; }
-  const RgbTable& rgbTable() const { return rgb_; }
+  /// The tables as read (for `cuboid info`).
+  const D435Tables& tables() const { return tables_; }
 
 private:
   Status openCamera(const char* selector, bool firstTime);
@@ -98,9 +116,7 @@ private:
   D435Options opt_;
   char selector_[200] = {};
   D435Camera camera_;
-  FirmwareInfo firmware_;
-  CoefficientsTable coeffs_;
-  RgbTable rgb_;
+  D435Tables tables_;
   CameraCalibration calib_;
   V4l2Mode depthMode_, colorMode_;
   V4l2Format fmt_[2];
@@ -112,7 +128,6 @@ private:
   char modeNote_[200] = {};
   Status lastSkip_;
   D435Stats stats_;
-  unsigned char tableBuf_[1024] = {};
 };
 
 /// Opens a live D435 for the app: discovery + D435Source::open(). `pathOrAuto` is "auto" or a
