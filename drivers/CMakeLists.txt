@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # cuboid_drivers: frame sources (recording replay, V4L2 capture, D435 device commands).
 add_library(cuboid_drivers STATIC
-  placeholder.cpp
+  replay_source.cpp recording_writer.cpp
   v4l2_device.cpp
   d435_discovery.cpp
   d435_hwm.cpp
