@@ -8,10 +8,11 @@ add_executable(cuboid
   cmd_synth.cpp
   cmd_info.cpp
   cmd_record.cpp
-  cmd_compare.cpp)
+  cmd_compare.cpp
+  live_device.cpp)
 target_include_directories(cuboid PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(cuboid PRIVATE CUBOID_VERSION="${PROJECT_VERSION}")
-target_link_libraries(cuboid PRIVATE cuboid_core cuboid_io cuboid_synth cuboid_drivers cuboid_platform)
+target_link_libraries(cuboid PRIVATE cuboid_core cuboid_io cuboid_synth cuboid_drivers cuboid_fake_device cuboid_platform)
 cuboid_set_options(cuboid)
 if(CUBOID_STATIC)
   target_link_options(cuboid PRIVATE -static)
