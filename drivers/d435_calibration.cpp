@@ -9,6 +9,10 @@
 namespace cuboid {
 namespace {
 
+// Tables are little-endian IEEE-754 (D435.md 4.4) except the big-endian version field.
+// Floats are read through their bit pattern so an unaligned table is never dereferenced
+// as float*.
+
 std::uint32_t getU32(const unsigned char* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
@@ -35,6 +39,7 @@ void putF32(unsigned char* p, float f) {
   putU32(p, u);
 }
 
+// The CRC covers exactly the bytes after the header (D435.md 4.4), so it is computed last.
 void writeHeader(const CalTableHeader& h, std::uint16_t type, std::size_t total, unsigned char* p) {
   p[0] = h.versionMajor;  // big-endian version
   p[1] = h.versionMinor;
@@ -48,6 +53,7 @@ bool finite(float f) { return std::isfinite(f); }
 
 }  // namespace
 
+// rect_params index -> stream size, D435.md 4.5 (librealsense ds_rect_resolutions).
 const RectResolution kRectResolutions[16] = {
     {1920, 1080}, {1280, 720}, {640, 480}, {848, 480}, {640, 360}, {424, 240}, {320, 240}, {480, 270},
     {1280, 800},  {960, 540},  {0, 0},     {0, 0},     {640, 400}, {576, 576}, {720, 720}, {1152, 1152}};
@@ -95,6 +101,9 @@ Result<CalTableHeader> parseTableHeader(ByteSpan table, std::uint16_t expectedTy
   return h;
 }
 
+// Table 25. Only the fields the depth stream needs are kept: rect_params (rectified
+// intrinsics per resolution) and the baseline. The normalized left/right intrinsics and
+// world rotations describe the unrectified imagers, which the depth stream never shows.
 Result<CoefficientsTable> parseCoefficientsTable(ByteSpan table) {
   const char* what = "coefficients table 25";
   Result<CalTableHeader> h = parseTableHeader(table, 25, 512 - kCalHeaderSize, what);
@@ -121,6 +130,8 @@ Result<CoefficientsTable> parseCoefficientsTable(ByteSpan table) {
   return t;
 }
 
+// Table 32. The CRC guards against transport damage; the plausibility checks below guard
+// against a table that is intact but wrong (erased, another type's layout, a bad flash).
 Result<RgbTable> parseRgbTable(ByteSpan table) {
   const char* what = "RGB calibration table 32";
   Result<CalTableHeader> h = parseTableHeader(table, 32, 232 - kCalHeaderSize, what);
@@ -163,6 +174,8 @@ Result<RgbTable> parseRgbTable(ByteSpan table) {
   return t;
 }
 
+// RECPARAMSGET has no header or CRC (D435.md 4.5): record count = payload / 20, and each
+// record is checked on its own.
 Result<RecParamsList> parseRecParams(ByteSpan payload) {
   constexpr std::size_t kRecord = 20;
   if (payload.empty() || payload.size() % kRecord != 0)
@@ -221,6 +234,8 @@ Result<Intrinsics> depthIntrinsics(int width, int height, const CoefficientsTabl
     }
   }
   // Step 3: special modes derived from a listed one, then plain scaling of 1920x1080.
+  // 848x100 is a 100-row window of 848x480 (principal point moves up 190 rows); 256x144 is a
+  // centred crop of 1920x1080 at full focal length (D435.md 4.5).
   if (!found && width == 848 && height == 100) {
     set(coeffs.rect[3], 0, -190, 1, 1);
     found = true;
@@ -236,9 +251,12 @@ Result<Intrinsics> depthIntrinsics(int width, int height, const CoefficientsTabl
   return in;
 }
 
+// Colour intrinsics are stored normalized to [-1, 1] over the calibration image, so any
+// stream size is derived from them; D435.md 4.6 gives the rule and its worked example.
 Result<Intrinsics> colorIntrinsics(int width, int height, const RgbTable& rgb) {
   if (width <= 0 || height <= 0)
     return Status::error(Errc::InvalidArgument, "colour intrinsics: bad size %dx%d", width, height);
+  // Offsets inside the stored 3x3 follow D435.md 4.6: fx_n [0], ppx_n [2], fy_n [4], ppy_n [5].
   double fxn = rgb.intrinsicN[0], ppxn = rgb.intrinsicN[2];
   double fyn = rgb.intrinsicN[4], ppyn = rgb.intrinsicN[5];
   // Step 1: the aspect rule. A stream narrower in aspect than the calibration is a crop of
@@ -273,6 +291,8 @@ Result<Intrinsics> colorIntrinsics(int width, int height, const RgbTable& rgb) {
   return in;
 }
 
+// librealsense builds colour->depth from the rect fields and inverts it for depth->colour
+// (D435.md 4.6, lrs: src/ds/d400/d400-private.cpp get_d400_color_stream_extrinsic).
 Extrinsics depthToColorExtrinsics(const RgbTable& rgb) {
   // colour->depth: M(i,j) = f[j*3+i] (column-major), t = -0.001 * translation_rect.
   // depth->colour = (M^T, -M^T t). M^T(i,j) = f[i*3+j], i.e. the stored floats read row-major.
@@ -288,6 +308,8 @@ Extrinsics depthToColorExtrinsics(const RgbTable& rgb) {
   return e;
 }
 
+// The validated result is what camera.json holds, so a recording and a live run use the
+// same calibration type and checks.
 Result<CameraCalibration> buildCalibration(int depthWidth, int depthHeight, int colorWidth, int colorHeight,
                                            const CoefficientsTable& coeffs, const RgbTable& rgb,
                                            const RecParamsList* rec, double depthUnitsM) {
@@ -305,6 +327,8 @@ Result<CameraCalibration> buildCalibration(int depthWidth, int depthHeight, int 
   return c;
 }
 
+// Encoders: the inverse of the parsers, used by the fake device and the fixture generator.
+// Reserved bytes are zero.
 std::size_t encodeCoefficientsTable(const CoefficientsTable& t, MutableByteSpan out) {
   constexpr std::size_t kTotal = 512;
   if (out.size() < kTotal) return 0;

@@ -13,6 +13,8 @@
 namespace cuboid {
 namespace {
 
+// Upper bound on /dev/videoN entries examined; a machine with more than 64 V4L2 nodes has
+// far more cameras than this code supports (kMaxCameras).
 constexpr int kMaxNodes = 64;
 
 struct NodeList {
@@ -20,6 +22,8 @@ struct NodeList {
   int count = 0;
 };
 
+// sysfs attributes end in '\n' and `version` has a leading space (" 3.20", D435.md 1), so
+// values are trimmed on both sides before use.
 // Reads a small sysfs attribute into buf, trimmed of surrounding whitespace. False if absent.
 bool readAttr(Sys& sys, const char* path, char* buf, std::size_t size) {
   const std::int64_t n = readWholeFile(sys, path, buf, size - 1);
@@ -33,6 +37,8 @@ bool readAttr(Sys& sys, const char* path, char* buf, std::size_t size) {
   return true;
 }
 
+// The USB interface's modalias carries the device's VID/PID (D435.md 2.2 step 2); reading it
+// from the interface avoids walking up to the device directory for every node.
 // "usb:v8086p0B07d5013dc..." -> vid, pid.
 bool parseModalias(const char* s, std::uint16_t* vid, std::uint16_t* pid) {
   if (std::strncmp(s, "usb:v", 5) != 0 || std::strlen(s) < 14 || s[9] != 'p') return false;
@@ -88,6 +94,8 @@ Status discoverD435(Sys& sys, D435List& out, const DiscoveryRoots& roots) {
   if (lr < 0) return Status::error(errcFromErrno(lr), "discovery: list %s: %s", dir, errnoName(lr));
   std::sort(nodes.numbers, nodes.numbers + nodes.count);
 
+  // One pass over the sorted nodes. Nodes of other vendors are dropped before any open(), so
+  // discovery never disturbs a webcam another process is using.
   for (int k = 0; k < nodes.count; ++k) {
     const int n = nodes.numbers[k];
     // Step 2: the node's parent is the USB interface; its modalias gives VID/PID.
@@ -102,6 +110,7 @@ Status discoverD435(Sys& sys, D435List& out, const DiscoveryRoots& roots) {
     if (vid != kIntelVid || (pid != kD435Pid && pid != kD435iPid)) continue;
     std::snprintf(path, sizeof path, "%s/bInterfaceNumber", iface);
     if (!readAttr(sys, path, attr, sizeof attr)) continue;
+    // bInterfaceNumber is hex in sysfs; 0 = stereo (depth + IR), 3 = RGB on the D435/D435i.
     const long mi = std::strtol(attr, nullptr, 16);
 
     // Step 3: group by the USB device directory (the interface's parent).
@@ -170,6 +179,8 @@ Status discoverD435(Sys& sys, D435List& out, const DiscoveryRoots& roots) {
   return Status::ok();
 }
 
+// Selection accepts what a user has at hand: the /dev path they see in `cuboid info`, the
+// sysfs path (stable per USB port), or the serial (stable per camera, survives a new port).
 Result<int> selectCamera(const D435List& list, const char* sel) {
   const bool automatic = sel == nullptr || *sel == '\0' || std::strcmp(sel, "auto") == 0;
   for (int c = 0; c < list.count; ++c) {

@@ -12,6 +12,9 @@
 namespace cuboid {
 namespace {
 
+// All HWM fields are little-endian regardless of the host (D435.md 4.2); bytes are assembled
+// explicitly so the code is right on big-endian hosts too.
+
 void putU16(unsigned char* p, std::uint16_t v) {
   p[0] = static_cast<unsigned char>(v & 0xFF);
   p[1] = static_cast<unsigned char>(v >> 8);
@@ -39,6 +42,8 @@ std::size_t encodeHwmRequest(const HwmCommand& cmd, MutableByteSpan out) {
   return total;
 }
 
+// The firmware answers a failed command with a negative code in place of the opcode echo;
+// naming it turns "0xffffffeb" into "NO_DATA_TO_RETURN", which is often benign (D435.md 7.8).
 const char* hwmErrorName(std::int32_t code) {
   // Subset of librealsense's d400_hwmon_response names (D435.md 4.2).
   switch (code) {
@@ -55,6 +60,8 @@ const char* hwmErrorName(std::int32_t code) {
   }
 }
 
+// -1 (unknown command) and -21 (no data) mean "this firmware does not do that": Unsupported,
+// so callers can fall back (e.g. RECPARAMSGET -> rect_params); anything else is an I/O fault.
 Result<ByteSpan> decodeHwmReply(HwmOpcode sent, ByteSpan reply) {
   const auto op = static_cast<std::uint32_t>(sent);
   if (reply.size() < 4)
@@ -98,6 +105,8 @@ Result<std::size_t> XuHwmTransport::transfer(ByteSpan request, MutableByteSpan r
   return n;
 }
 
+// Lexicographic compare of major.minor.patch.build, as firmware gates are written
+// (D435.md 7.13: RECPARAMSGET >= 5.11.9.5, advanced-mode depth units >= 5.6.3.0).
 bool FirmwareInfo::atLeast(int a, int b, int c, int d) const {
   const int want[4] = {a, b, c, d};
   for (int i = 0; i < 4; ++i) {
@@ -106,6 +115,8 @@ bool FirmwareInfo::atLeast(int a, int b, int c, int d) const {
   return true;
 }
 
+// One request/reply round trip. The request and reply buffers are members, so commands
+// never allocate; the returned payload aliases reply_ until the next command.
 Result<ByteSpan> Hwm::command(const HwmCommand& cmd) {
   const std::size_t n = encodeHwmRequest(cmd, MutableByteSpan(request_, sizeof request_));
   if (n == 0) return Status::error(Errc::InvalidArgument, "hwm: command with %zu data bytes is too long", cmd.data.size());
@@ -149,12 +160,14 @@ Result<ByteSpan> Hwm::readCalibrationTable(std::uint32_t tableId) {
   return r;
 }
 
+// RECPARAMSGET takes no parameters; the payload is parsed by parseRecParams().
 Result<ByteSpan> Hwm::readRectifiedParams() {
   HwmCommand cmd;
   cmd.opcode = HwmOpcode::RecParamsGet;
   return command(cmd);
 }
 
+// UAMG: the first payload byte is non-zero when advanced mode is enabled (D435.md 3).
 Result<bool> Hwm::readAdvancedMode() {
   HwmCommand cmd;
   cmd.opcode = HwmOpcode::Uamg;

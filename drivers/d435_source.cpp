@@ -15,6 +15,7 @@
 namespace cuboid {
 namespace {
 
+// Stream index 0 is depth, 1 is colour, everywhere in this file (dev_, fmt_, held_).
 const char* streamName(int s) { return s == 0 ? "depth" : "colour"; }
 
 void modeText(const V4l2Mode& m, char out[40]) {
@@ -35,6 +36,7 @@ void copyStr(char (&dst)[N], const char* src) {
 
 }  // namespace
 
+// Construction cannot fail (STYLE.md); everything that can is in open().
 D435Source::D435Source(Sys& sys, const D435Options& options)
     : sys_(&sys), opt_(options), dev_{V4l2Device(sys), V4l2Device(sys)} {}
 
@@ -57,6 +59,8 @@ Status D435Source::open(const char* selector) {
   return openCamera(selector_, true);
 }
 
+// Used by open() and by every reconnection attempt; a reconnection repeats discovery because
+// the node numbers can change when the camera re-enumerates.
 Status D435Source::openCamera(const char* selector, bool firstTime) {
   // Step 1: discovery and selection.
   D435List list;
@@ -188,6 +192,8 @@ Status D435Source::readDeviceCalibration() {
   return Status::ok();
 }
 
+// Depth and colour are configured before either starts, so a refused colour mode does not
+// leave a depth stream running.
 Status D435Source::startStreams() {
   for (int s = 0; s < 2; ++s) {
     const V4l2Mode& m = s == 0 ? depthMode_ : colorMode_;
@@ -206,6 +212,7 @@ Status D435Source::startStreams() {
   return Status::ok();
 }
 
+// The caller's Frame views die here: this is the "valid until the next call" of FrameSource.
 void D435Source::releaseHeld() {
   // Requeue the buffers of the previous frame; errors surface on the next DQBUF/poll.
   for (int s = 0; s < 2; ++s) {
@@ -215,6 +222,7 @@ void D435Source::releaseHeld() {
   handedOut_ = false;
 }
 
+// One DQBUF of stream s with the drop rules; returns true when held_[s] holds a usable buffer.
 Result<bool> D435Source::take(int s) {
   V4l2Buffer b;
   Result<bool> got = dev_[s].dequeue(b);
@@ -225,6 +233,7 @@ Result<bool> D435Source::take(int s) {
   }
   // Damaged frames: uvcvideo (nodrop=1) delivers incomplete frames flagged ERROR, and a
   // short bytesused is a partial frame (D435.md 7.5). Drop, count, give the buffer back.
+  // bytesused above the mapping would be a driver bug; treat it like a short frame.
   const bool error = (b.flags & V4L2_BUF_FLAG_ERROR) != 0;
   const bool shortBuf = b.bytesUsed < fmt_[s].sizeImage || b.bytesUsed > b.length;
   if (error || shortBuf) {
@@ -236,7 +245,8 @@ Result<bool> D435Source::take(int s) {
     if (!q.isOk()) return q;
     return false;
   }
-  // Keep only the newest buffer of each stream.
+  // Keep only the newest buffer of each stream: an older one can pair only with an older
+  // partner, which has already been consumed or dropped.
   if (hasHeld_[s]) {
     ++stats_.unpaired;
     Status q = dev_[s].queue(held_[s].index);
@@ -247,6 +257,10 @@ Result<bool> D435Source::take(int s) {
   return true;
 }
 
+// Pairing: the depth and colour sensors run free at the same rate, so matching frames are
+// the ones whose timestamps differ by less than half a period; anything further apart can
+// only be matched by a later frame of the other stream. No heap use on this path: Status
+// messages are inline and all buffers were mapped in open().
 Result<SourceState> D435Source::next(Frame& frame) {
   if (!dev_[0].isOpen() || !dev_[1].isOpen())
     return Status::error(Errc::InvalidArgument, "d435: next() before a successful open()");
@@ -262,7 +276,9 @@ Result<SourceState> D435Source::next(Frame& frame) {
     if (hasHeld_[0] && hasHeld_[1]) {
       const std::int64_t dt = held_[0].timestampUs - held_[1].timestampUs;
       if (dt <= halfPeriodUs && dt >= -halfPeriodUs) {
-        frame.number = held_[0].sequence;
+        // Our own count, not the V4L2 sequence: that restarts after a reconnection and skips
+        // dropped frames, while consumers want increasing numbers.
+        frame.number = static_cast<std::uint32_t>(stats_.frames);
         frame.timestampUs = held_[0].timestampUs;
         frame.colorFormat = ColorFormat::Yuyv;
         frame.rgb = ImageView<const Rgb8>{};
@@ -293,6 +309,7 @@ Result<SourceState> D435Source::next(Frame& frame) {
       which[nf] = s;
       ++nf;
     }
+    // EINTR (a signal, e.g. Ctrl-C in `cuboid record`) just ends this wait early.
     const int r = sys_->poll(fds, nf, opt_.dequeueTimeoutMs);
     if (r < 0 && r != -EINTR) return recover(Status::error(errcFromErrno(r), "d435: poll: %s", errnoName(r)));
     if (r == 0) {
@@ -321,6 +338,10 @@ Result<SourceState> D435Source::next(Frame& frame) {
 }
 
 Result<SourceState> D435Source::recover(const Status& why) {
+  // Reconnection: close everything (the old descriptors are dead after an unplug), then try
+  // discovery + open with exponential backoff through Sys::sleepUs, bounded by
+  // maxReconnectAttempts. Calibration is kept from the first open: the same camera is
+  // looked up by serial, so its tables have not changed.
   // Only a lost device (or a device that stopped sending) is worth reconnecting; other
   // errors are bugs or misconfiguration and stop the run with their message.
   if (why.code() != Errc::DeviceLost && why.code() != Errc::Timeout) return why;
@@ -346,6 +367,7 @@ Result<SourceState> D435Source::recover(const Status& why) {
                        opt_.maxReconnectAttempts, last.message());
 }
 
+// The app's entry point; prints the USB 2 note once, since FrameSource has no place for it.
 Result<std::unique_ptr<FrameSource>> openLiveSource(Sys& sys, const char* pathOrAuto, const D435Options& options) {
   auto src = std::make_unique<D435Source>(sys, options);
   Status s = src->open(pathOrAuto);

@@ -74,7 +74,8 @@ struct D435Stats {
 /// calibration over HWM; next() pairs a depth and a colour buffer whose timestamps are within
 /// half a frame period and hands out a Frame whose depth and yuyv views point straight into
 /// the mmap'd buffers (no copy). Those buffers go back to the driver at the next next() call
-/// or close(). next() never allocates.
+/// or close(). frame.number counts frames handed out (0, 1, 2, ... across reconnections);
+/// frame.timestampUs is the depth buffer's CLOCK_MONOTONIC time. next() never allocates.
 class D435Source final : public FrameSource {
 public:
   D435Source(Sys& sys, const D435Options& options);

@@ -14,6 +14,9 @@ namespace {
 // 5000 ms is librealsense's default HWM timeout (D435.md 4.1 B).
 constexpr unsigned kTimeoutMs = 5000;
 
+// The bulk channel carries the same packets as the XU (D435.md 4.1 B), without the 1024-byte
+// padding and the length word at 1020: the reply is as long as the device makes it.
+// Not through Sys: libusb makes its own syscalls; tests use the HwmTransport interface.
 class UsbHwmTransport final : public HwmTransport {
 public:
   UsbHwmTransport(libusb_context* ctx, libusb_device_handle* h, int iface, unsigned char out, unsigned char in)
@@ -35,6 +38,7 @@ public:
       return Status::error(r == LIBUSB_ERROR_NO_DEVICE ? Errc::DeviceLost : Errc::Io,
                            "hwm usb: bulk OUT 0x%02x: %s (%d of %zu bytes)", out_, libusb_error_name(r), done,
                            request.size());
+    // Replies never exceed the 1024-byte HWM buffer (lrs: src/hw-monitor.h).
     const int want = static_cast<int>(reply.size() < kHwmBufferSize ? reply.size() : kHwmBufferSize);
     r = libusb_bulk_transfer(h_, in_, reply.data(), want, &done, kTimeoutMs);
     if (r != 0)
@@ -51,6 +55,8 @@ private:
   unsigned char out_, in_;
 };
 
+// busnum/devnum identify the device libusb sees; they change on every re-enumeration, so
+// they are read fresh from sysfs at each open.
 int readInt(Sys& sys, const char* dir, const char* name) {
   char path[300];
   std::snprintf(path, sizeof path, "%s/%s", dir, name);
@@ -107,6 +113,8 @@ Result<std::unique_ptr<HwmTransport>> openUsbHwmTransport(const char* usbSysfsPa
       libusb_free_config_descriptor(cfg);
     }
   }
+  // Step 3: open and claim. Claiming a vendor interface does not touch uvcvideo's interfaces
+  // 0-4, so streaming continues (an XU class request over libusb would not, D435.md 4.1).
   libusb_device_handle* h = nullptr;
   int r = LIBUSB_ERROR_NOT_FOUND;
   if (found != nullptr && iface >= 0) r = libusb_open(found, &h);

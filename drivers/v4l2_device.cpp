@@ -15,6 +15,12 @@
 
 namespace cuboid {
 
+// The V4L2 calls follow the mmap streaming I/O sequence of the kernel's V4L2 API
+// (Documentation/userspace-api/media/v4l/mmap.rst): S_FMT, REQBUFS, QUERYBUF + mmap,
+// QBUF all, STREAMON, then poll/DQBUF/QBUF. Every call goes through Sys so FakeSys can play
+// the driver; every failure becomes a Status naming the node and the ioctl.
+
+// FourCCs are four ASCII bytes, least significant first ("Z16 " = 0x2036315A).
 void fourccName(std::uint32_t code, char out[5]) {
   for (int i = 0; i < 4; ++i) {
     const auto c = static_cast<char>((code >> (8 * i)) & 0xFFu);
@@ -23,6 +29,9 @@ void fourccName(std::uint32_t code, char out[5]) {
   out[4] = '\0';
 }
 
+// uvcvideo answers ENODEV once the USB device is gone and EIO/EPROTO for transfer
+// failures (D435.md 7.8, 7.9); both mean "the camera is not usable now", which the source
+// turns into a reconnection. EINVAL from S_FMT/ENUM means "not offered".
 Errc errcFromErrno(int negErrno) {
   switch (-negErrno) {
     case ENODEV:
@@ -54,6 +63,7 @@ void copyField(char (&dst)[N], const std::uint8_t (&src)[M]) {
 
 }  // namespace
 
+// Message shape: "v4l2 /dev/video2: REQBUFS 4: EBUSY" (STYLE.md: the caller adds context).
 Status V4l2Device::fail(int negErrno, const char* what) {
   return Status::error(errcFromErrno(negErrno), "v4l2 %s: %s: %s", path_, what, errnoName(negErrno));
 }
@@ -85,6 +95,8 @@ Status V4l2Device::open(const char* path) {
   return Status::ok();
 }
 
+// close() is also the clean-up path after an unplug: STREAMOFF and REQBUFS 0 then fail with
+// ENODEV, which is ignored, but the mappings and the descriptor are still released.
 void V4l2Device::close() {
   if (fd_.valid()) {
     if (streaming_ || bufferCount_ > 0) static_cast<void>(stop());
@@ -96,6 +108,8 @@ void V4l2Device::close() {
   caps_ = 0;
 }
 
+// uvcvideo registers a metadata node after each video node (D435.md 2.1); only the
+// capability bits tell them apart.
 bool V4l2Device::isVideoCapture() const { return (caps_ & V4L2_CAP_VIDEO_CAPTURE) != 0; }
 bool V4l2Device::isMetaCapture() const { return (caps_ & V4L2_CAP_META_CAPTURE) != 0; }
 
@@ -146,6 +160,7 @@ Status V4l2Device::enumModes(void (*fn)(const V4l2Mode&, void*), void* ctx, int*
   return Status::ok();
 }
 
+// Linear scan of the enumeration: a D435 node lists < 100 modes, and this runs at set-up only.
 Result<bool> V4l2Device::supportsMode(const V4l2Mode& mode) {
   struct Ctx {
     V4l2Mode want;
@@ -163,6 +178,8 @@ Result<bool> V4l2Device::supportsMode(const V4l2Mode& mode) {
   return ctx.found;
 }
 
+// ENUM_FMT alone: discovery uses it to tell the Z16 depth node from the IR node on the
+// same interface (D435.md 2.2 step 6) without walking all sizes and rates.
 Result<bool> V4l2Device::offersFormat(std::uint32_t code) {
   for (std::uint32_t fi = 0; fi < 64; ++fi) {
     v4l2_fmtdesc fd{};
@@ -267,6 +284,8 @@ Status V4l2Device::requestBuffers(std::uint32_t count) {
   return Status::ok();
 }
 
+// Every buffer is queued before STREAMON so the driver has the whole ring to fill from the
+// first frame; a ring of >= 4 keeps a D435 stream at full rate (D435.md 7.5).
 Status V4l2Device::start() {
   for (std::uint32_t i = 0; i < bufferCount_; ++i) CUBOID_TRY(queue(i));
   int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -297,6 +316,7 @@ Status V4l2Device::stop() {
   return result;
 }
 
+// Single-node wait (tests, tools). D435Source polls both nodes in one call instead.
 Result<bool> V4l2Device::waitReadable(int timeoutMs) {
   pollfd p{};
   p.fd = fd_.fd();
@@ -311,6 +331,8 @@ Result<bool> V4l2Device::waitReadable(int timeoutMs) {
   return (p.revents & POLLIN) != 0;
 }
 
+// The node is non-blocking, so "nothing ready" is EAGAIN, reported as false rather than an
+// error: a spurious wake-up after poll() is normal V4L2 behaviour.
 Result<bool> V4l2Device::dequeue(V4l2Buffer& out) {
   v4l2_buffer b{};
   b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -324,6 +346,8 @@ Result<bool> V4l2Device::dequeue(V4l2Buffer& out) {
   out.bytesUsed = b.bytesused;
   out.sequence = b.sequence;
   out.flags = b.flags;
+  // uvcvideo stamps buffers with CLOCK_MONOTONIC (V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC), the
+  // same clock for both nodes, so depth and colour stamps can be compared directly.
   out.timestampUs = static_cast<std::int64_t>(b.timestamp.tv_sec) * 1000000 + b.timestamp.tv_usec;
   out.data = static_cast<const unsigned char*>(maps_[b.index].data());
   out.length = maps_[b.index].length();
@@ -340,6 +364,9 @@ Status V4l2Device::queue(std::uint32_t index) {
   return Status::ok();
 }
 
+// UVCIOC_CTRL_QUERY addresses an extension-unit control in the VideoControl chain of the node
+// it is issued on (linux: drivers/media/usb/uvc/uvc_ctrl.c, uvc_xu_ctrl_query); for the D435 HWM
+// that is the depth node, unit 3, selector 1 (D435.md 4.1).
 int V4l2Device::xuQuery(std::uint8_t unit, std::uint8_t selector, std::uint8_t query, unsigned char* data,
                         std::uint16_t size) {
   uvc_xu_control_query q{};

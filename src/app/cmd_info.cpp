@@ -26,6 +26,8 @@ void usage(std::FILE* out) {
                "                      serial, or auto (default: all cameras)\n");
 }
 
+// Modes are printed grouped ("848x480@90/60/30") because uvcvideo enumerates each size with
+// all its rates; a flat list of 60 modes per node would be unreadable.
 // Collects the modes of one node as "WxH @a/b/c" groups per size, in enumeration order.
 struct ModeText {
   std::string text;

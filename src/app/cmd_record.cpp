@@ -14,6 +14,8 @@
 namespace cuboid::app {
 namespace {
 
+// Ctrl-C / SIGTERM end the recording after the current frame, so the last files are whole
+// and the summary still prints.
 volatile std::sig_atomic_t gStop = 0;
 void onSignal(int) { gStop = 1; }
 
@@ -121,6 +123,8 @@ int runRecord(int argc, char** argv) {
 
   // Step 3: the loop. Skips (time-outs, reconnections) are logged and recording goes on;
   // an unrecoverable device error ends it, keeping the frames written so far.
+  // Frame numbers count written frames from 0: the V4L2 sequence restarts after a
+  // reconnection, but RECORDING.md wants them increasing.
   int exitCode = kExitOk;
   std::uint32_t number = 0;
   while (!gStop && (frames == 0 || number < static_cast<std::uint32_t>(frames))) {
@@ -135,6 +139,9 @@ int runRecord(int argc, char** argv) {
       std::fprintf(stderr, "cuboid record: frame skipped: %s\n", src.lastSkip().message());
       continue;
     }
+    // YUYV -> RGB with the colour stage's routine (BT.601 studio swing, librealsense's
+    // coefficients 298/409/100/208/516 / 256, src/color/hsv.h), so replaying the PPM gives
+    // the detector the same RGB it computes from YUYV live. Depth is written untouched.
     convertYuyvToRgb(f.yuyv, rgb.view());
     Status ws = w.value()->writeFrame(number, rgb.view().asConst(), f.depth);
     if (!ws.isOk()) {

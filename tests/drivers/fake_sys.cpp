@@ -105,6 +105,9 @@ void rgbPairToYuyv(const unsigned char a[3], const unsigned char b[3], unsigned 
   out[3] = clamp8(((112 * r - 94 * g - 18 * bl + 128) >> 8) + 128);
 }
 
+// One /dev/videoN. Buffers are allocated at REQBUFS (set-up); the frame path only moves
+// indices through the FIFO ring and memcpy's the pre-rendered image, so it never allocates
+// and D435Source's no-allocation test measures the source, not the fake.
 struct FakeSys::Node {
   std::string path;
   Role role = Role::Depth;
@@ -123,6 +126,8 @@ struct FakeSys::Node {
   unsigned char xuReply[kHwmBufferSize] = {};
 };
 
+// An open descriptor: a device node (with the plug generation it was opened in, so a
+// descriptor from before an unplug stays dead after the replug, as in the kernel) or a file.
 struct FakeSys::Fd {
   Node* node = nullptr;
   int generation = 0;
@@ -216,6 +221,9 @@ int FakeSys::openDeviceFds() const {
   return n;
 }
 
+// Symlinks are resolved by longest matching prefix, repeatedly (bounded), which is enough
+// for the sysfs shapes used: /sys/class/video4linux/videoN -> /sys/devices/.../videoN and
+// .../videoN/device -> the USB interface directory.
 std::string FakeSys::resolve(const std::string& path) const {
   std::string p = path;
   while (p.size() > 1 && p.back() == '/') p.pop_back();
@@ -237,6 +245,8 @@ std::string FakeSys::resolve(const std::string& path) const {
   return p;
 }
 
+// While unplugged, the camera's sysfs entries and nodes vanish, as they do when uvcvideo
+// unbinds after a USB disconnect.
 bool FakeSys::hidden(const std::string& path) const {
   if (!unplugged_) return false;
   if (path.compare(0, 23, "/sys/class/video4linux/") == 0) return true;
@@ -378,6 +388,9 @@ bool FakeSys::ready(const Node& n) const {
   return nextFrameUs(n) <= nowUs_;
 }
 
+// Virtual time: if nothing is ready, jump to the next frame due within the time-out (or to
+// the time-out itself and return 0). Tests therefore run instantly and deterministically, and
+// time-outs are exact.
 int FakeSys::poll(struct pollfd* fds, nfds_t nfds, int timeoutMs) {
   for (int attempt = 0; attempt < 2; ++attempt) {
     int readyCount = 0;
@@ -437,6 +450,8 @@ int FakeSys::ioctl(int fd, unsigned long request, void* arg) {
   return nodeIoctl(f, *f.node, request, arg);
 }
 
+// Frames are rendered from the device's own calibration (parsed from the fixture tables with
+// the driver's parsers) so depth and colour agree where the brick is, as on a real camera.
 void FakeSys::renderScene(Node& n) {
   // Set-up only (STREAMON): the frame bytes are rendered once, DQBUF copies them.
   const auto* t25 = hwm_.count(hwmKey(0x15, 25)) ? &hwm_.at(hwmKey(0x15, 25)) : nullptr;
@@ -501,6 +516,9 @@ void FakeSys::renderScene(Node& n) {
   }
 }
 
+// The ioctl answers follow uvcvideo's behaviour as far as D435.md describes it: device_caps
+// per node, unknown-GUID formats as pixelformat 0, S_FMT/S_PARM that substitute a supported
+// mode instead of failing, REQBUFS that may grant fewer, XU size checked against 1024.
 int FakeSys::nodeIoctl(Fd& /*f*/, Node& n, unsigned long request, void* arg) {
   const bool usb2 = [&] {
     for (const auto& kv : files_)
@@ -741,6 +759,8 @@ Status writeBytes(const std::string& path, const std::vector<unsigned char>& b) 
 
 }  // namespace
 
+// The fixture generator. Values come from D435.md sec. 6 (one real D435i unit as captured in
+// librealsense's unit tests) and layouts from sec. 4; serials are invented.
 Status writeD435Fixture(const std::string& dir) {
   // Step 1: sysfs. One D435 at USB port 2-4 (SuperSpeed), six nodes as uvcvideo makes them
   // (video + metadata per streaming interface, D435.md 2.1), plus a non-Intel webcam.
