@@ -116,7 +116,15 @@ Status D435Source::openCamera(const char* selector, bool firstTime) {
   }
 
   // Step 3: calibration over HWM, once (a reconnect keeps it: same camera, same tables).
-  if (firstTime) CUBOID_TRY(readDeviceCalibration());
+  // A camera that comes back in other modes (e.g. re-plugged into a USB 2 port) would not
+  // match that calibration or the consumer's buffers: refuse rather than mislead.
+  if (firstTime) {
+    CUBOID_TRY(readDeviceCalibration());
+  } else if (depthMode_.width != calib_.depth.width || depthMode_.height != calib_.depth.height ||
+             colorMode_.width != calib_.color.width || colorMode_.height != calib_.color.height) {
+    return Status::error(Errc::Unsupported, "d435 %s: came back with other modes (%s); restart to use them",
+                         camera_.usbPath, modeNote_[0] ? modeNote_ : "mode change");
+  }
   // Step 4: formats, buffers, stream on.
   return startStreams();
 }

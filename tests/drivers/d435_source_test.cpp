@@ -178,6 +178,22 @@ TEST(D435Source, GivesUpAfterBoundedReconnectionAttempts) {
   EXPECT_EQ(sys->sleeps(), 3);
 }
 
+TEST(D435Source, RefusesACameraThatComesBackInOtherModes) {
+  auto sys = test::makeFakeD435();
+  sys->faults.unplugAfterDepthFrames = 1;
+  sys->faults.replugAfterSleeps = 1;
+  sys->faults.replugAsUsb2 = true;  // re-plugged into a USB 2 port: 848x480 is gone
+  D435Options opt;
+  opt.maxReconnectAttempts = 2;
+  D435Source src(*sys, opt);
+  ASSERT_TRUE(src.open("auto").isOk());
+  Frame f;
+  ASSERT_EQ(src.next(f).value(), SourceState::Frame);
+  Result<SourceState> r = src.next(f);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_TRUE(contains(r.status().message(), "came back with other modes")) << r.status().message();
+}
+
 TEST(D435Source, Usb2LowersTheModeOrRefuses) {
   auto sys = test::makeFakeD435();
   sys->setUsb2(true);

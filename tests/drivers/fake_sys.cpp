@@ -369,6 +369,7 @@ void FakeSys::sleepUs(std::int64_t us) {
     // A fresh device: no buffers, default state. Old buffers stay alive (as a kernel keeps
     // a mapping valid until munmap) in the graveyard.
     unplugged_ = false;
+    if (faults.replugAsUsb2) setUsb2(true);
     for (auto& n : nodes_) {
       for (auto& b : n->buffers) graveyard_.push_back(std::move(b));
       n->buffers.clear();

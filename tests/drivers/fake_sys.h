@@ -20,6 +20,7 @@ namespace cuboid::fake {
 struct Faults {
   int unplugAfterDepthFrames = -1;  ///< after this many depth frames the device vanishes (ENODEV)
   int replugAfterSleeps = -1;       ///< while unplugged, come back after this many sleepUs calls (-1 never)
+  bool replugAsUsb2 = false;        ///< come back on a USB 2 link
   int spuriousEagainEvery = 0;      ///< every Nth DQBUF answers EAGAIN although poll said ready
   int shortDepthEvery = 0;          ///< every Nth depth buffer has bytesused = half a frame
   int errorColorEvery = 0;          ///< every Nth colour buffer is flagged V4L2_BUF_FLAG_ERROR
