@@ -45,6 +45,7 @@ void listModes(V4l2Device& dev, const char* label) {
         if (m.fourcc != t->lastFourcc) {
           char f[5];
           fourccName(m.fourcc, f);
+          if (f[3] == ' ') f[3] = '\0';  // "Z16 " prints as "Z16"
           std::snprintf(buf, sizeof buf, "%s%s:", t->text.empty() ? "" : "\n      ", f);
           t->text += buf;
           t->lastFourcc = m.fourcc;
