@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,10 @@
 
 #include "app/commands.h"
 #include "app/common.h"
+#include "app/live_device.h"
+#include "color/hsv.h"
+#include "drivers/d435_discovery.h"
+#include "drivers/d435_source.h"
 #include "drivers/replay_source.h"
 #include "io/detection_jsonl.h"
 #include "overlay/overlay.h"
@@ -37,9 +42,13 @@ constexpr const char* kUsage =
     "  --overlay DIR      write DIR/NNNNNN.overlay.png: the colour frame with detections and\n"
     "                     regions drawn in their class colours\n"
     "  --no-progress      no progress line on standard error (default: shown on a terminal)\n"
+    "  --fake-device DIR  test hook: a simulated D435 answering from DIR (fixtures/devices/d435)\n"
     "\n"
     "exit: 0 ok (skipped bad frames are reported on stderr), 1 bad input that stopped the\n"
     "run, 2 usage error\n";
+
+volatile std::sig_atomic_t gStop = 0;
+void onSignal(int) { gStop = 1; }
 
 struct Options {
   std::string recording;
@@ -47,6 +56,7 @@ struct Options {
   const char* configPath = nullptr;
   FrameRange range;
   std::string overlayDir;
+  const char* fakeDevice = nullptr;  // test hook: a fake D435 (fixtures/devices/...)
   bool progress = true;
 };
 
@@ -90,6 +100,8 @@ int runDetect(int argc, char** argv) {
       const char* v = value(a);
       if (!v) return usageError("%s needs a directory", a);
       opt.overlayDir = v;
+    } else if (std::strcmp(a, "--fake-device") == 0) {
+      if (!(opt.fakeDevice = value(a))) return usageError("%s needs a directory", a);
     } else if (std::strcmp(a, "--no-progress") == 0) {
       opt.progress = false;
     } else if (a[0] == '-') {
@@ -111,30 +123,53 @@ int runDetect(int argc, char** argv) {
 
   // Step 1: the source. No argument: a camera if one is attached, else the bundled sample.
   Sys& sys = posixSys();
-  if (!opt.device.empty()) {
-    std::fprintf(stderr, "cuboid detect: --device: live capture is not in this build yet\n");
-    return kExitBadInput;
-  }
-  std::unique_ptr<FrameSource> source;
-  if (opt.recording.empty() && opt.device.empty()) {
-    opt.recording = bundledSampleDir();
-    if (opt.recording.empty()) {
-      std::fprintf(stderr, "cuboid detect: no camera attached and no bundled sample found\n");
+  LiveDevice live;
+  if (opt.recording.empty()) {
+    Status ls = live.init(opt.fakeDevice);
+    if (!ls.isOk()) {
+      std::fprintf(stderr, "cuboid detect: %s\n", ls.message());
       return kExitBadInput;
     }
-    std::fprintf(stderr, "cuboid detect: no camera given; running on the bundled sample recording %s\n",
-                 opt.recording.c_str());
+    if (opt.device.empty()) {
+      D435List cameras;
+      if (discoverD435(live.sys(), cameras).isOk() && cameras.count > 0) opt.device = "auto";
+    }
   }
-  ReplayOptions ro;
-  ro.firstFrame = opt.range.first;
-  ro.lastFrame = opt.range.last;
-  Result<std::unique_ptr<ReplaySource>> replay = ReplaySource::open(sys, opt.recording.c_str(), ro);
-  if (!replay.isOk()) {
-    std::fprintf(stderr, "cuboid detect: %s\n", replay.status().message());
-    return kExitBadInput;
+  std::unique_ptr<FrameSource> source;
+  std::size_t total = 0;
+  if (!opt.device.empty()) {
+    Result<std::unique_ptr<FrameSource>> cam = openLiveSource(live.sys(), opt.device.c_str(), D435Options{});
+    if (!cam.isOk()) {
+      std::fprintf(stderr, "cuboid detect: --device %s: %s\n", opt.device.c_str(), cam.status().message());
+      return kExitBadInput;
+    }
+    source = std::move(cam.value());
+    std::fprintf(stderr, "cuboid detect: live from %s%s (Ctrl-C stops)\n", opt.device.c_str(),
+                 live.isFake() ? " (fake device)" : "");
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+  } else {
+    if (opt.recording.empty()) {
+      opt.recording = bundledSampleDir();
+      if (opt.recording.empty()) {
+        std::fprintf(stderr, "cuboid detect: no camera attached and no bundled sample found\n");
+        return kExitBadInput;
+      }
+      std::fprintf(stderr, "cuboid detect: no camera attached; running on the bundled sample recording %s\n",
+                   opt.recording.c_str());
+    }
+    ReplayOptions ro;
+    ro.firstFrame = opt.range.first;
+    ro.lastFrame = opt.range.last;
+    Result<std::unique_ptr<ReplaySource>> replay = ReplaySource::open(sys, opt.recording.c_str(), ro);
+    if (!replay.isOk()) {
+      std::fprintf(stderr, "cuboid detect: %s\n", replay.status().message());
+      return kExitBadInput;
+    }
+    total = replay.value()->frameCount();
+    source = std::move(replay.value());
   }
-  const std::size_t total = replay.value()->frameCount();
-  source = std::move(replay.value());
+  const bool isLive = !opt.device.empty();
 
   // Step 2: the detector, sized once for this calibration and configuration.
   Result<std::unique_ptr<Detector>> created = Detector::create(config.value(), source->calibration());
@@ -153,6 +188,10 @@ int runDetect(int argc, char** argv) {
     }
     renderer.configure(source->calibration().color.width, source->calibration().color.height);
   }
+  // Live colour is YUYV: overlays need it as RGB, converted into this one buffer.
+  Image<Rgb8> overlayRgb;
+  if (!opt.overlayDir.empty() && isLive)
+    overlayRgb.allocate(source->calibration().color.width, source->calibration().color.height);
 
   // Step 3: the frame loop. Output lines are formatted into one fixed buffer.
   static char line[io::kMaxDetectionLine];
@@ -160,7 +199,7 @@ int runDetect(int argc, char** argv) {
   std::size_t done = 0, skipped = 0, detections = 0;
   const auto start = std::chrono::steady_clock::now();
   Frame frame;
-  for (;;) {
+  while (!gStop) {
     Result<SourceState> state = source->next(frame);
     if (!state.isOk()) {
       std::fprintf(stderr, "\ncuboid detect: %s\n", state.status().message());
@@ -172,13 +211,21 @@ int runDetect(int argc, char** argv) {
       std::fprintf(stderr, "%scuboid detect: skipped: %s\n", showProgress ? "\n" : "", source->lastSkip().message());
       continue;
     }
+    // Live frames are numbered by the camera; --frames A:B then selects by that number.
+    if (isLive && frame.number < opt.range.first) continue;
+    if (isLive && frame.number > opt.range.last) break;
     const FrameResult result = detector.process(frame);
     detections += result.detections.size();
     const std::size_t n = io::formatDetectionLine(result, detector.classNames(),
                                                   MutableByteSpan(reinterpret_cast<unsigned char*>(line), sizeof line));
     std::fwrite(line, 1, n, stdout);
-    if (!opt.overlayDir.empty() && frame.colorFormat == ColorFormat::Rgb8) {
-      const ByteSpan png = renderer.render(frame.rgb, result, detector.config());
+    if (!opt.overlayDir.empty()) {
+      ImageView<const Rgb8> rgb = frame.rgb;
+      if (frame.colorFormat == ColorFormat::Yuyv) {
+        convertYuyvToRgb(frame.yuyv, overlayRgb.view());
+        rgb = overlayRgb.view().asConst();
+      }
+      const ByteSpan png = renderer.render(rgb, result, detector.config());
       char path[4096];
       std::snprintf(path, sizeof path, "%s/%06u.overlay.png", opt.overlayDir.c_str(), frame.number);
       if (writeWholeFile(sys, path, png.data(), png.size()) != 0)

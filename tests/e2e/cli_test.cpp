@@ -136,3 +136,31 @@ TEST(Cli, BadConfigFileNamesTheKey) {
 
 }  // namespace
 }  // namespace cuboid::test
+
+namespace cuboid::test {
+namespace {
+
+// Issue 6's acceptance: a recording made from the (fake) camera replays with the same
+// detections as the live run over the same frames.
+TEST(CliLive, RecordThenReplayGivesTheLiveDetections) {
+  const std::string fake = shellQuote(sourceDir() + "/fixtures/devices/d435");
+  const std::string out = makeTempDir("record") + "/rec";
+  const CommandResult rec = runCuboid("record --fake-device " + fake + " --device auto --frames 4 " + shellQuote(out));
+  ASSERT_EQ(rec.exitCode, 0) << rec.err;
+  const CommandResult live = runCuboid("detect --no-progress --fake-device " + fake + " --device auto --frames 0:3");
+  ASSERT_EQ(live.exitCode, 0) << live.err;
+  const CommandResult replay = runCuboid("detect --no-progress " + shellQuote(out));
+  ASSERT_EQ(replay.exitCode, 0) << replay.err;
+  EXPECT_NE(live.out.find("\"detections\": [{"), std::string::npos) << "the fake scene holds a brick: " << live.out;
+  EXPECT_EQ(withoutTimes(replay.out), withoutTimes(live.out));
+}
+
+TEST(CliLive, MissingDeviceIsBadInputNamingIt) {
+  const CommandResult r = runCuboid("detect --fake-device " + shellQuote(sourceDir() + "/fixtures/devices/d435") +
+                                    " --device /dev/video99");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("/dev/video99"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace cuboid::test
