@@ -106,6 +106,10 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
 
 namespace {
 
+// How far (pixels) a kept candidate's rectangle reaches when it votes: one pixel, so the
+// anti-aliased rim of the same object still counts as covered.
+constexpr int kVoteGrowPx = 1;
+
 // Columns [lo, hi] of row y whose pixel centres lie inside the convex quad (xs, ys);
 // false when the row misses it.
 bool quadRowSpan(const float xs[4], const float ys[4], int y, int& lo, int& hi) {
@@ -142,16 +146,14 @@ int ColorStage::coveredPixels(const Candidate& c) {
     bool any = false;
     for (const Candidate& k : kept_) {
       int lo = 0, hi = -1;
-      if (k.classId == c.classId) {
-        if (y < k.roi[1] || y > k.roi[3]) continue;
-        lo = k.roi[0];
-        hi = k.roi[2];
-      } else {
-        if (y < k.bbox[1] || y > k.bbox[3]) continue;
-        float xs[4], ys[4];
-        k.rect.corners(xs, ys);
-        if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
-      }
+      if (k.classId != c.classId) continue;
+      if (y < k.bbox[1] - kVoteGrowPx || y > k.bbox[3] + kVoteGrowPx) continue;
+      RotatedRect grown = k.rect;
+      grown.lengthPx += 2.0f * kVoteGrowPx;
+      grown.widthPx += 2.0f * kVoteGrowPx;
+      float xs[4], ys[4];
+      grown.corners(xs, ys);
+      if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
       lo = std::max(lo, c.bbox[0]);
       hi = std::min(hi, c.bbox[2]);
       if (lo > hi) continue;

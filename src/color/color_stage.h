@@ -39,13 +39,18 @@ struct Candidate {
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
-///     pixels are covered by the vote regions of candidates kept before it, where
-///       - a kept candidate of the SAME class covers its enlarged box (roi): fragments of one
-///         brick (the differently painted magnet plate, highlights) would only send the same
-///         depth ROI twice (the thesis rule: the regions that vote are the enlarged boxes);
-///       - a kept candidate of ANOTHER class covers its tight rotated rectangle only, so a
-///         brick of another colour lying beside it keeps its pixels, while a fragment of
-///         another class inside it (hue-boundary pixels, a plate of another hue) is voted out.
+///     pixels are covered by candidates of the SAME class kept before it, where a kept
+///     candidate covers its minimum-area rectangle grown by one pixel. This is the thesis
+///     rule (earlier, larger regions vote) made tighter on purpose:
+///       - same class, rectangle: fragments of one brick enclosed by it (a plate of the same
+///         class cut off by a ring of another shade, highlight islands) send no second ROI,
+///         while a separate brick of that class lying next to it (outside its rectangle,
+///         but inside its enlarged box) survives; with the enlarged boxes voting, such
+///         neighbours were lost (synth "medium"/"far": ~35 % of bricks);
+///       - other classes never vote: a frame-wide region of one class (grass labelled green,
+///         sand near orange) would otherwise erase every brick of another class inside its
+///         rectangle; a stray region of another class inside a brick costs only one extra
+///         ROI, which the depth stage rejects by size.
 ///  5. up to maxCandidates kept candidates, largest first.
 class ColorStage {
 public:

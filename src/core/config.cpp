@@ -9,10 +9,13 @@ namespace cuboid {
 Config Config::defaults() {
   Config c;
   // Sizes from ../shared/BRICKS.md (MBZIRC 2020 Challenge 2); hue ranges are the teams'
-  // OpenCV-scale ranges quoted there, narrowed where neighbours overlap.
+  // OpenCV-scale ranges quoted there, narrowed where neighbours overlap. Green starts at 56,
+  // not the teams' 44: grass (yellow-green, hue ~40-53 with saturation as high as a painted
+  // brick's) otherwise forms one frame-wide green region that swallows green bricks
+  // (measured on the synth "medium"/"hard" grass scenes: 4 of 181 bricks lost at 44, none at 56).
   c.classes = {
       {"red", {HsvBox{170, 8, 90, 255, 50, 255}}, 0.30f, 0.20f, 0.20f, Rgb8{230, 40, 40}},
-      {"green", {HsvBox{44, 89, 80, 255, 40, 255}}, 0.60f, 0.20f, 0.20f, Rgb8{40, 200, 60}},
+      {"green", {HsvBox{56, 89, 80, 255, 40, 255}}, 0.60f, 0.20f, 0.20f, Rgb8{40, 200, 60}},
       {"blue", {HsvBox{90, 125, 90, 255, 40, 255}}, 1.20f, 0.20f, 0.20f, Rgb8{40, 90, 230}},
       {"orange", {HsvBox{9, 25, 120, 255, 80, 255}}, 1.80f, 0.20f, 0.20f, Rgb8{250, 140, 20}},
   };

@@ -176,35 +176,41 @@ TEST(ColorStage, GrassTextureIsDropped) {
 }
 
 TEST(ColorStage, SameClassFragmentIsVotedOut) {
-  Image<Rgb8> img(160, 100);
-  test::fill(img, kGrey);
-  test::paintRotatedRect(img, 60, 50, 60, 20, 0.0, kRed);
-  test::paintRotatedRect(img, 96, 50, 8, 12, 0.0, kRed);  // 2 px gap: inside the big one's roi
-  ColorStage stage;
-  Config cfg = Config::defaults();
-  cfg.color.minAreaPx = 20;
-  ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
-  FrameStats s;
-  Span<const Candidate> c = runOnce(stage, img, s);
-  EXPECT_EQ(s.get(Counter::Candidates), 2u);
-  EXPECT_EQ(s.get(Counter::VotedOut), 1u);
-  ASSERT_EQ(c.size(), 1u);
-  EXPECT_GT(c[0].areaPx, 1000);
-  // With the threshold at 100 % nothing is voted out.
-  cfg.color.voteMaxOverlap = 1.0f;
-  ASSERT_TRUE(stage.configure(cfg, 160, 100).isOk());
-  FrameStats s2;
-  c = runOnce(stage, img, s2);
-  EXPECT_EQ(c.size(), 2u);
-  EXPECT_EQ(s2.get(Counter::VotedOut), 0u);
-}
-
-TEST(ColorStage, OtherClassNeighbourSurvivesButInnerFragmentDoesNot) {
+  // A red brick whose centre plate is cut off by a grey ring: the plate is a second red
+  // region inside the brick's rectangle. A separate red brick 4 px away (inside the first
+  // one's enlarged box, outside its rectangle) must survive.
   Image<Rgb8> img(200, 100);
   test::fill(img, kGrey);
   test::paintRotatedRect(img, 60, 50, 80, 30, 0.0, kRed);
-  test::paintRotatedRect(img, 60, 50, 12, 12, 0.0, kOrange);   // a plate of another hue inside
-  test::paintRotatedRect(img, 60, 76, 40, 20, 0.0, kBlue);     // touching below: a real brick
+  test::paintRotatedRect(img, 60, 50, 20, 16, 0.0, kGrey);
+  test::paintRotatedRect(img, 60, 50, 12, 8, 0.0, kRed);
+  test::paintRotatedRect(img, 60 + 40 + 4 + 15, 50, 30, 20, 0.0, kRed);
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  ASSERT_TRUE(stage.configure(cfg, 200, 100).isOk());
+  FrameStats s;
+  Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_EQ(s.get(Counter::Candidates), 3u);
+  EXPECT_EQ(s.get(Counter::VotedOut), 1u);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_GT(c[0].areaPx, 2000);
+  EXPECT_NEAR(c[1].rect.cx, 119, 1);
+  // With the threshold at 100 % nothing is voted out.
+  cfg.color.voteMaxOverlap = 1.0f;
+  ASSERT_TRUE(stage.configure(cfg, 200, 100).isOk());
+  FrameStats s2;
+  c = runOnce(stage, img, s2);
+  EXPECT_EQ(c.size(), 3u);
+  EXPECT_EQ(s2.get(Counter::VotedOut), 0u);
+}
+
+TEST(ColorStage, OtherClassesNeverVote) {
+  Image<Rgb8> img(200, 100);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 60, 50, 80, 30, 0.0, kRed);
+  test::paintRotatedRect(img, 60, 50, 12, 12, 0.0, kOrange);   // another hue inside
+  test::paintRotatedRect(img, 60, 76, 40, 20, 0.0, kBlue);     // touching below
   test::paintRotatedRect(img, 150, 50, 40, 20, 0.8, kGreen);   // far away
   ColorStage stage;
   Config cfg = Config::defaults();
@@ -213,17 +219,23 @@ TEST(ColorStage, OtherClassNeighbourSurvivesButInnerFragmentDoesNot) {
   FrameStats s;
   const Span<const Candidate> c = runOnce(stage, img, s);
   EXPECT_EQ(s.get(Counter::Candidates), 4u);
-  EXPECT_EQ(s.get(Counter::VotedOut), 1u);
-  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(s.get(Counter::VotedOut), 0u);
+  ASSERT_EQ(c.size(), 4u);
   EXPECT_EQ(c[0].classId, 0);  // red, largest
-  bool blue = false, green = false;
-  for (const Candidate& k : c) {
-    blue = blue || k.classId == 2;
-    green = green || k.classId == 1;
-    EXPECT_NE(k.classId, 3);  // the orange plate was voted out
-  }
-  EXPECT_TRUE(blue);
-  EXPECT_TRUE(green);
+  EXPECT_EQ(c[3].classId, 3);  // the orange plate, smallest
+}
+
+TEST(ColorStage, FrameWideRegionDoesNotEraseOtherBricks) {
+  // Grass labelled green everywhere (the default green box) with a blue brick on it.
+  Image<Rgb8> img(160, 120);
+  test::fill(img, kGreen);
+  test::paintRotatedRect(img, 80, 60, 50, 20, 0.3, kBlue);
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 160, 120).isOk());
+  FrameStats s;
+  const Span<const Candidate> c = runOnce(stage, img, s);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[1].classId, 2);
 }
 
 // n bricks of decreasing size in a row.
