@@ -103,8 +103,24 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       while (x < w && row[x] == 0) ++x;
       if (x >= w) break;
       const std::uint8_t c = row[x];
-      const int x0 = x;
-      while (x < w && row[x] == c) ++x;
+      const int x0 = x++;
+      // The run's end: eight labels at a time against the label repeated in every byte;
+      // the first differing byte is the lowest non-zero byte of the XOR (little endian).
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+      const std::uint64_t pattern = 0x0101010101010101ull * c;
+      while (x + 8 <= w) {
+        std::uint64_t word;
+        std::memcpy(&word, row + x, 8);
+        const std::uint64_t diff = word ^ pattern;
+        if (diff != 0) {
+          x += __builtin_ctzll(diff) >> 3;
+          break;
+        }
+        x += 8;
+      }
+      if (x + 8 > w)
+#endif
+        while (x < w && row[x] == c) ++x;
       runs_[n] = Run{static_cast<std::uint16_t>(x0), static_cast<std::uint16_t>(x - 1), c};
       uf_[n] = UfNode{n, x - x0};
       ++n;
@@ -116,8 +132,18 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
     for (std::int32_t r = rowStart_[y]; r < n; ++r) {
       const int cx0 = runs_[r].x0, cx1 = runs_[r].x1;
       while (p < pEnd && runs_[p].x1 + 1 < cx0) ++p;
+      bool attached = false;
       for (std::int32_t q = p; q < pEnd && runs_[q].x0 <= cx1 + 1; ++q) {
-        if (runs_[q].cls == runs_[r].cls) unite(q, r);
+        if (runs_[q].cls != runs_[r].cls) continue;
+        if (!attached) {
+          // r is still a singleton with the largest index: hang it under q's root directly.
+          const std::int32_t root = find(q);
+          uf_[r].parent = root;
+          uf_[root].size += uf_[r].size;
+          attached = true;
+        } else {
+          unite(q, r);
+        }
       }
     }
   }
