@@ -106,6 +106,10 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
 
 namespace {
 
+// How far (pixels) a kept candidate's rectangle reaches when it votes: one pixel, so the
+// anti-aliased rim of the same object still counts as covered.
+constexpr int kVoteGrowPx = 1;
+
 // Columns [lo, hi] of row y whose pixel centres lie inside the convex quad (xs, ys);
 // false when the row misses it.
 bool quadRowSpan(const float xs[4], const float ys[4], int y, int& lo, int& hi) {
@@ -146,24 +150,17 @@ int ColorStage::coveredPixels(const Candidate& c) {
   for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
     bool any = false;
     for (const Candidate& k : kept_) {
-      // A region spanning the frame may be ground (grass, sand) holding bricks as holes or,
-      // same-coloured, merged with them: it casts no votes, so what lies in it still goes
-      // to the depth stage (which finds the bricks, or rejects them, on geometry).
-      if (spansFrame(k)) continue;
-      // Another class votes only on what lies wholly inside its box: a fragment of its own
-      // brick (hue-boundary pixels, a plate). A brick of another colour that merely overlaps
-      // the rectangle of a region merged with ground texture keeps its chance.
-      if (k.classId != c.classId &&
-          (c.bbox[0] < k.bbox[0] || c.bbox[1] < k.bbox[1] || c.bbox[2] > k.bbox[2] || c.bbox[3] > k.bbox[3]))
-        continue;
-      // The vote region is the kept candidate's tight rotated rectangle, for both classes.
-      // (The thesis voted with enlarged boxes; that drops a brick lying next to a larger one
-      // of the same colour. Fragments of one brick that survive are sent twice and merged
-      // as duplicates after geometry.)
-      if (y < k.bbox[1] || y > k.bbox[3]) continue;
       int lo = 0, hi = -1;
+      if (k.classId != c.classId) continue;
+      // A region spanning the frame may be ground (grass, sand) merged with same-coloured
+      // bricks: it casts no votes, so what lies in it still goes to the depth stage.
+      if (spansFrame(k)) continue;
+      if (y < k.bbox[1] - kVoteGrowPx || y > k.bbox[3] + kVoteGrowPx) continue;
+      RotatedRect grown = k.rect;
+      grown.lengthPx += 2.0f * kVoteGrowPx;
+      grown.widthPx += 2.0f * kVoteGrowPx;
       float xs[4], ys[4];
-      k.rect.corners(xs, ys);
+      grown.corners(xs, ys);
       if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
       lo = std::max(lo, c.bbox[0]);
       hi = std::min(hi, c.bbox[2]);

@@ -39,15 +39,18 @@ struct Candidate {
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
-///     pixels are covered by the vote regions of candidates kept before it, where
-///       - a kept candidate covers its tight rotated rectangle (the thesis voted with the
-///         enlarged boxes; that drops a brick lying next to a larger one of its colour, so
-///         fragments of one brick are instead sent twice and merged after geometry);
-///       - a candidate of ANOTHER class is only voted on when its box lies wholly inside the
-///         kept one's box (a fragment: hue-boundary pixels, a plate of another hue), so a
-///         brick beside a region merged with ground texture keeps its chance.
-///     A candidate spanning the frame (a quarter of it, or touching three borders) casts no
-///     votes: it may be ground (grass) with bricks in it.
+///     pixels are covered by candidates of the SAME class kept before it, where a kept
+///     candidate covers its minimum-area rectangle grown by one pixel. This is the thesis
+///     rule (earlier, larger regions vote) made tighter on purpose:
+///       - same class, rectangle: fragments of one brick enclosed by it (a plate of the same
+///         class cut off by a ring of another shade, highlight islands) send no second ROI,
+///         while a separate brick of that class lying next to it (outside its rectangle,
+///         but inside its enlarged box) survives; with the enlarged boxes voting, such
+///         neighbours were lost (synth "medium"/"far": ~35 % of bricks);
+///       - other classes never vote: a frame-wide region of one class (grass labelled green,
+///         sand near orange) would otherwise erase every brick of another class inside its
+///         rectangle; a stray region of another class inside a brick costs only one extra
+///         ROI, which the depth stage rejects by size.
 ///  5. up to maxCandidates kept candidates, largest first.
 class ColorStage {
 public:
@@ -75,8 +78,9 @@ public:
 
 private:
   bool describe(const ComponentStats& c, Candidate& out, FrameStats& stats);
-  int coveredPixels(const Candidate& c);
-  /// True for a candidate covering a quarter of the frame or touching three borders.
+  int coveredPixels(const Candidate& c) ;
+  /// True for a candidate covering a quarter of the frame or touching three borders: it
+  /// may be ground merged with bricks, and casts no votes.
   bool spansFrame(const Candidate& k) const;
 
   ColorParams params_;
