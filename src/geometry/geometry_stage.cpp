@@ -334,8 +334,10 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     if (k >= 1 && k <= params_.maxStackLevels) {
       const float noise = params_.noiseSigmas * sigmaAt(p.z);
       const float kh = static_cast<float>(k) * dims.heightM;
-      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise)
-        group = static_cast<std::uint8_t>(k);
+      // One group for all levels: far away the noise spreads one top over two levels,
+      // and splitting it by level would fragment it. Tops of different levels are still
+      // kept apart by the 3-D distance test; each cluster's level comes from its median.
+      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) group = 1;
     }
     if (group != 0 && useMap) {
       const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
@@ -396,13 +398,12 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
-    const int level = groups_[order_[b]];
-    testCluster(request, level, b, e, out, stats, &confirmed);
+    testCluster(request, b, e, out, stats, &confirmed);
   }
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
 }
 
-void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
+void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end,
                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   const CameraCalibration& calib = reg_.calibration();
   const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
@@ -446,6 +447,9 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
   float* hb = scratch_.data();
   std::nth_element(hb, hb + count / 2, hb + count);
   const float medianH = hb[count / 2];
+  // The stack level nearest the median (1 .. maxStackLevels).
+  int level = static_cast<int>(medianH / dims.heightM + 0.5f);
+  level = std::max(1, std::min(level, params_.maxStackLevels));
   const float kh = static_cast<float>(level) * dims.heightM;
   const float medNoise = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + 0.25f * sigma;
 
@@ -565,7 +569,10 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
     ScatterSum sum;
     for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
     Plane top;
-    if (sum.solve(&top, nullptr)) {
+    // Only where the noise is small against the face: otherwise the anisotropic noise
+    // along the rays tilts the fitted normal itself, and the test would only cost recall.
+    const bool reliable = params_.noiseSigmas * sigma < 0.25f * widthM;
+    if (reliable && sum.solve(&top, nullptr)) {
       const float slack = std::atan2(params_.noiseSigmas * sigma, 0.5f * widthM);
       if (top.angleTo(ground_) > params_.maxTiltRad + slack) {
         stats.add(Counter::RejectedTilt);

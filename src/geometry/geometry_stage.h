@@ -105,7 +105,7 @@ private:
   RansacParams ransacParams() const;
   bool matchesFrameGround(std::size_t planeIndex) const;
   bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
-  void testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
+  void testCluster(const RoiRequest& request, std::size_t begin, std::size_t end,
                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
   bool configured_ = false;
@@ -124,7 +124,7 @@ private:
   FixedVector<std::uint32_t> cellOf_;      // point -> grid cell
   FixedVector<Point2f> colorPx_;           // point -> colour pixel
   FixedVector<std::uint8_t> planeLabels_;  // point -> plane index or kFree
-  FixedVector<std::uint8_t> groups_;       // point -> stack level (0 = not a top candidate)
+  FixedVector<std::uint8_t> groups_;       // point -> 1 = top candidate (near some k*h), 0 = not
   FixedVector<float> heights_;             // point -> height above ground
   FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
   FixedVector<std::uint32_t> order_;       // points sorted by cluster

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -91,11 +92,13 @@ TEST(GeometryStage, ConfirmsRedBrickInSlantedView) {
 // Centre error of verified tops against truth, by distance (issue 4: mean < 2 cm at <= 3 m).
 // Each configuration is a camera height and pitch; bricks of three classes at several yaws
 // and seeds stand where the optical axis meets the ground.
-TEST(GeometryStage, CentreErrorByDistance) {
+void centreErrorSweep(bool useClassMap) {
   struct View {
     float height, pitch;
   };
-  const View views[] = {{1.0f, 1.2f}, {1.5f, 0.9f}, {2.0f, 1.0f}, {2.5f, 0.9f}, {3.0f, 1.3f}};
+  // Views beyond 3 m are measured and printed (recall, error) but not held to the target.
+  const View views[] = {{1.0f, 1.2f}, {1.5f, 0.9f}, {2.0f, 1.0f}, {2.5f, 0.9f}, {3.0f, 1.3f},
+                        {3.5f, 1.0f}, {4.5f, 1.2f}, {5.5f, 1.3f}};
   const float lengths[3] = {0.30f, 0.60f, 1.20f};
   for (const View& view : views) {
     int tried = 0, confirmed = 0;
@@ -109,13 +112,22 @@ TEST(GeometryStage, CentreErrorByDistance) {
         box.a = 0.05f * static_cast<float>(k - 2);
         SynthScene scene = sceneWithBrick(view.height, view.pitch, box);
         scene.seed = static_cast<std::uint64_t>(100 + cls * 10 + k);
-        const RoiRun run = runScene(scene, 0);
+        const RoiRun run = runScene(scene, 0, -1, useClassMap);
         if (!fullyInColour(scene, 0)) {
           // The top is cut by the colour image border: it must not be confirmed.
           EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "partial top confirmed";
           continue;
         }
         ++tried;
+        const bool far = view.height > 3.1f;
+        if (far && (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1)) {
+          if (std::getenv("CUBOID_VERBOSE") != nullptr)
+            std::printf("  far miss class %d: %s clusters %d verdict %d L %.3f W %.3f H %.3f pts %d\n", cls,
+                        roiOutcomeName(run.outcome), run.debug.clustersTested, static_cast<int>(run.debug.verdicts[0]),
+                        static_cast<double>(run.debug.lengthM[0]), static_cast<double>(run.debug.widthM[0]),
+                        static_cast<double>(run.debug.heightM[0]), run.debug.points);
+          continue;
+        }
         if (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1) {
           ADD_FAILURE() << "h=" << view.height << " pitch=" << view.pitch << " class " << cls << " k " << k << ": "
                         << roiOutcomeName(run.outcome) << " verdict " << static_cast<int>(run.debug.verdicts[0])
@@ -124,7 +136,8 @@ TEST(GeometryStage, CentreErrorByDistance) {
           continue;
         }
         ++confirmed;
-        std::printf("  class %d yaw %+.2f: L %.3f W %.3f H %.3f score %.2f\n", cls, static_cast<double>(box.yawRad),
+        if (std::getenv("CUBOID_VERBOSE") != nullptr)
+          std::printf("  class %d yaw %+.2f: L %.3f W %.3f H %.3f score %.2f\n", cls, static_cast<double>(box.yawRad),
                     static_cast<double>(run.detections[0].sizeM[0]), static_cast<double>(run.detections[0].sizeM[1]),
                     static_cast<double>(run.detections[0].heightM), static_cast<double>(run.detections[0].score));
         const Point3f truth = scene.topCenter(0);
@@ -134,13 +147,23 @@ TEST(GeometryStage, CentreErrorByDistance) {
         sumRange += std::sqrt(static_cast<double>(truth.x * truth.x + truth.y * truth.y + truth.z * truth.z));
       }
     }
+    if (view.height > 3.1f) {
+      std::printf("[ centre%s ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m (not asserted)\n",
+                  useClassMap ? " +map" : "",
+                  confirmed ? sumRange / confirmed : 0.0, confirmed, tried, confirmed ? sumError / confirmed : 0.0, maxError);
+      continue;
+    }
     ASSERT_GT(confirmed, 0);
     const double mean = sumError / confirmed;
-    std::printf("[ centre ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m\n", sumRange / confirmed,
+    std::printf("[ centre%s ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m\n",
+                useClassMap ? " +map" : "", sumRange / confirmed,
                 confirmed, tried, mean, maxError);
     EXPECT_LT(mean, 0.02);
   }
 }
+
+TEST(GeometryStage, CentreErrorByDistance) { centreErrorSweep(false); }
+TEST(GeometryStage, CentreErrorByDistanceWithClassMap) { centreErrorSweep(true); }
 
 TEST(GeometryStage, RejectsFlatPlateOfBrickColour) {
   SynthBox plate;
