@@ -521,6 +521,12 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     rect.widthM = std::max(0.0f, (ext[1][1] - ext[1][0]) * scale - blur[1]);
     rect.cx = mu * ux - mv * uy;
     rect.cy = mu * uy + mv * ux;
+    // The hull's long side can be the noise-inflated one; after the correction the
+    // length is again the longer extent.
+    if (rect.widthM > rect.lengthM) {
+      std::swap(rect.lengthM, rect.widthM);
+      rect.angleRad = wrapAxisAngle(rect.angleRad + 1.5707963f);
+    }
   }
   // Samples sit on a grid of spacing g, so the outermost ones lie about g/2 inside each
   // edge: add g to the measured extents (and g/2 x perimeter to the hull area).
@@ -546,8 +552,9 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // about one sigma, the hull area by noiseSigmas sigma on every side.
   const float inflate = sigma;
   const float hullInflate = params_.noiseSigmas * sigma;
-  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM + g;
-  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM + g;
+  // (g is already in the measurement; adding it here again would only widen the gate.)
+  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM;
+  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM;
   if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
       widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflate) {
     stats.add(Counter::RejectedArea);

@@ -168,10 +168,14 @@ TEST(GeometryStage, CentreErrorByDistanceWithClassMap) { centreErrorSweep(true);
 TEST(GeometryStage, RejectsFlatPlateOfBrickColour) {
   SynthBox plate;
   plate.heightM = 0.01f;
-  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, plate);
-  const RoiRun run = runScene(scene, 0, 0);
-  EXPECT_NE(run.outcome, RoiOutcome::Confirmed);
-  EXPECT_TRUE(run.detections.empty());
+  for (float cameraHeight : {1.5f, 3.0f, 4.5f}) {
+    const SynthScene scene = sceneWithBrick(cameraHeight, 0.9f, plate);
+    for (bool map : {false, true}) {
+      const RoiRun run = runScene(scene, 0, 0, map);
+      EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "camera " << cameraHeight << " m, map " << map;
+      EXPECT_TRUE(run.detections.empty());
+    }
+  }
 }
 
 TEST(GeometryStage, RejectsBoxesOfWrongSize) {
@@ -185,9 +189,15 @@ TEST(GeometryStage, RejectsBoxesOfWrongSize) {
     box.widthM = std::min(w.length, w.width);
     box.heightM = w.height;
     box.yawRad = 0.3f;
-    const SynthScene scene = sceneWithBrick(1.6f, 1.0f, box);
-    const RoiRun run = runScene(scene, 0, 0);
+    // Near (2 m range) without, and far (about 3.7 m range) with the class map.
+    const SynthScene near = sceneWithBrick(1.6f, 1.0f, box);
+    const RoiRun run = runScene(near, 0, 0);
     EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << w.length << " x " << w.width << " x " << w.height;
+    const SynthScene far = sceneWithBrick(3.0f, 1.0f, box);
+    const RoiRun farRun = runScene(far, 0, 0, true);
+    EXPECT_NE(farRun.outcome, RoiOutcome::Confirmed) << "far: " << w.length << " x " << w.width << " x " << w.height
+                                                    << " measured " << farRun.debug.lengthM[0] << " x "
+                                                    << farRun.debug.widthM[0] << " h " << farRun.debug.heightM[0] << " clusters " << farRun.debug.clustersTested << " det " << (farRun.detections.empty() ? 0.0f : farRun.detections[0].sizeM[0]) << " x " << (farRun.detections.empty() ? 0.0f : farRun.detections[0].sizeM[1]);
   }
 }
 
