@@ -60,6 +60,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   clusterOf_.init(roiCap);
   order_.init(roiCap);
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
+  cursor_.init(static_cast<std::size_t>(maxClusters_));
   flat_.init(roiCap);
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
@@ -380,17 +381,12 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
   order_.clear();
   for (std::size_t i = 0; i < n; ++i) order_.push(0);
-  {
-    // scratch_ doubles as the fill cursor of each cluster.
-    scratch_.clear();
-    for (int c = 0; c < kept; ++c) scratch_.push(static_cast<float>(clusterStart_[static_cast<std::size_t>(c)]));
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t c = clusterOf_[i];
-      if (c < 0 || c >= kept) continue;
-      const auto at = static_cast<std::size_t>(scratch_[static_cast<std::size_t>(c)]);
-      order_[at] = static_cast<std::uint32_t>(i);
-      scratch_[static_cast<std::size_t>(c)] += 1.0f;
-    }
+  cursor_.clear();
+  for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t c = clusterOf_[i];
+    if (c < 0 || c >= kept) continue;
+    order_[cursor_[static_cast<std::size_t>(c)]++] = static_cast<std::uint32_t>(i);
   }
 
   // Step 10: the brick-top test of every cluster large enough.

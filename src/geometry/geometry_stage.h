@@ -128,7 +128,8 @@ private:
   FixedVector<float> heights_;             // point -> height above ground
   FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
   FixedVector<std::uint32_t> order_;       // points sorted by cluster
-  FixedVector<std::uint32_t> clusterStart_;
+  FixedVector<std::uint32_t> clusterStart_;  // first entry of each cluster in order_
+  FixedVector<std::uint32_t> cursor_;        // fill position of each cluster
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -434,6 +435,57 @@ TEST(GeometryStage, DetectionCapacityIsCounted) {
   EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
   EXPECT_EQ(out.size(), 1u);
   EXPECT_EQ(stats.get(Counter::DroppedDetections), 1u);
+}
+
+
+TEST(GeometryStage, TinyCapacitiesAreCountedNotCrashed) {
+  SynthScene scene;
+  scene.cameraHeightM = 1.6f;
+  scene.pitchRad = 1.0f;
+  for (int i = 0; i < 2; ++i) {
+    SynthBox box;
+    box.a = -0.25f + 0.5f * static_cast<float>(i);
+    box.b = scene.axisB();
+    scene.boxes.push_back(box);
+  }
+  Config config = Config::defaults();
+  config.capacities.maxPlanes = 1;
+  config.capacities.maxClusters = 1;
+  config.capacities.maxRoiPoints = 16;
+  config.geometry.minPlaneInliers = 3;
+  config.geometry.minClusterPoints = 3;
+  // The ROI of both bricks together.
+  int a[4], b[4];
+  scene.colorRoi(0, a);
+  scene.colorRoi(1, b);
+  Image<std::uint16_t> depth;
+  scene.renderDepth(depth);
+  for (int pointCap : {16, 200, 40000}) {
+    config.capacities.maxRoiPoints = pointCap;
+    GeometryStage stage;
+    ASSERT_TRUE(stage.configure(config, scene.calib).isOk());
+    FrameStats stats;
+    stage.beginFrame(depth.view().asConst(), stats);
+    RoiRequest req;
+    req.classId = 0;
+    req.colorRoi[0] = std::min(a[0], b[0]);
+    req.colorRoi[1] = std::min(a[1], b[1]);
+    req.colorRoi[2] = std::max(a[2], b[2]);
+    req.colorRoi[3] = std::max(a[3], b[3]);
+    FixedVector<Detection> out(4);
+    const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
+    EXPECT_LE(out.size(), 1u) << pointCap;
+    if (pointCap == 16) {
+      // The stride grows until the grid fits the capacity; nothing is written beyond it.
+      EXPECT_GE(stage.lastRoi().stride, 16);
+      EXPECT_LE(stage.lastRoi().points, 16);
+      EXPECT_NE(outcome, RoiOutcome::Confirmed);
+    }
+    if (pointCap == 40000) {
+      EXPECT_EQ(outcome, RoiOutcome::Confirmed);
+      EXPECT_GT(stats.get(Counter::PlaneCapacityReached) + stats.get(Counter::DroppedClusters), 0u);
+    }
+  }
 }
 
 }  // namespace
