@@ -18,6 +18,8 @@ float cross(const Point2f& o, const Point2f& a, const Point2f& b) {
 }  // namespace
 
 float wrapAxisAngle(float a) {
+  // An axis has no direction, so angles repeat every pi; NaN maps to 0 rather than
+  // looping forever.
   if (!std::isfinite(a)) return 0;
   while (a > kPi / 2) a -= kPi;
   while (a <= -kPi / 2) a += kPi;
@@ -31,6 +33,7 @@ std::size_t convexHull(Span<Point2f> pts, Span<Point2f> hull) {
   std::sort(pts.begin(), pts.end(), [](const Point2f& a, const Point2f& b) {
     return a.x < b.x || (a.x == b.x && a.y < b.y);
   });
+  // One or two points are their own hull (callers treat fewer than 3 as degenerate).
   if (n < 3) {
     for (std::size_t i = 0; i < n; ++i) hull[i] = pts[i];
     return n;
@@ -52,6 +55,8 @@ std::size_t convexHull(Span<Point2f> pts, Span<Point2f> hull) {
 float polygonArea(Span<const Point2f> poly) {
   const std::size_t n = poly.size();
   if (n < 3) return 0;
+  // Shoelace sum in double: the terms are products of metre coordinates that nearly
+  // cancel, and float would lose the area of a small top far from the origin.
   double twice = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Point2f& a = poly[i];
@@ -64,13 +69,15 @@ float polygonArea(Span<const Point2f> poly) {
 bool minAreaRect(Span<const Point2f> hull, OrientedRect* rect) {
   const std::size_t n = hull.size();
   if (n < 3) return false;
+  // Step 1: every hull edge as a candidate side. Rotating calipers would make this
+  // O(h), but h is a few dozen here and the plain double loop is easier to trust.
   float bestArea = -1;
   for (std::size_t i = 0; i < n; ++i) {
     const Point2f& a = hull[i];
     const Point2f& b = hull[(i + 1) % n];
     float ux = b.x - a.x, uy = b.y - a.y;
     const float len = std::sqrt(ux * ux + uy * uy);
-    if (!(len > 0)) continue;
+    if (!(len > 0)) continue;  // duplicate vertex: no direction
     ux /= len;
     uy /= len;
     // Extents of the hull along the edge (u) and its normal (v).
@@ -83,12 +90,15 @@ bool minAreaRect(Span<const Point2f> hull, OrientedRect* rect) {
       minV = std::min(minV, pv);
       maxV = std::max(maxV, pv);
     }
+    // Step 2: keep the smallest box; ties keep the first edge, so the result does not
+    // depend on anything but the (sorted, deterministic) hull order.
     const float area = (maxU - minU) * (maxV - minV);
     if (bestArea < 0 || area < bestArea) {
       bestArea = area;
       const float mu = (minU + maxU) / 2, mv = (minV + maxV) / 2;
       rect->cx = a.x + mu * ux - mv * uy;
       rect->cy = a.y + mu * uy + mv * ux;
+      // Step 3: name the longer side the length and give its direction as the angle.
       const float su = maxU - minU, sv = maxV - minV;
       if (su >= sv) {
         rect->lengthM = su;

@@ -62,6 +62,8 @@ void DepthRegistration::depthPointToColor(const Point3f& p, float* cu, float* cv
   *cv = yn * cfy_ + cppy_;
 }
 
+// Only on the set-up-like path (a dozen corners per ROI), so the double-precision
+// calibration functions of camera.h are used as they are.
 void DepthRegistration::colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const {
   // Undistort through the colour model, lift to 3-D, move into the depth frame, project.
   const Eigen::Vector3f c = deprojectPixel(calib_.color, u, v, zColor);
@@ -72,6 +74,9 @@ void DepthRegistration::colorPixelToDepth(float u, float v, float zColor, float*
 }
 
 PixelBox DepthRegistration::colorRoiToDepthBox(const int roi[4], float zMinM, float zMaxM) const {
+  // Step 1: a colour pixel is a ray; in depth it is a segment between the images of its
+  // nearest and farthest scene points. The union of the segments of the box's corners and
+  // edge midpoints bounds the depth pixels that can see the box.
   PixelBox out;
   if (roi[2] < roi[0] || roi[3] < roi[1]) return out;
   // Pixel edges (-0.5 .. +0.5 around centres) so a one-pixel ROI still maps to an area.
@@ -97,6 +102,7 @@ PixelBox DepthRegistration::colorRoiToDepthBox(const int roi[4], float zMinM, fl
     }
   }
   if (!any) return out;
+  // Step 2: clip to the depth image; a box entirely outside stays empty.
   const float w = static_cast<float>(calib_.depth.width - 1), h = static_cast<float>(calib_.depth.height - 1);
   // One pixel of slack for distortion between the sampled edge points.
   minU = std::floor(minU - 1.0f);

@@ -22,6 +22,7 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
   if (groups.size() < n) n = groups.size();
   if (labels.size() < n) n = labels.size();
   if (parent_.capacity() < n) n = parent_.capacity();
+  // Every point starts alone; excluded points (group 0) stay alone and unlabelled.
   for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = -1;
   parent_.clear();
   for (std::size_t i = 0; i < n; ++i) parent_.push(static_cast<std::uint32_t>(i));

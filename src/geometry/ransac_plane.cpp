@@ -7,6 +7,8 @@
 namespace cuboid {
 namespace {
 
+// Holes and failed deprojections arrive as NaN/inf; they must never enter a sample,
+// a score or a least-squares sum.
 bool finite(const Point3f& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 // Plane through three points; false when they are (nearly) collinear. The test is relative
@@ -49,6 +51,8 @@ float Plane::angleTo(const Plane& o) const {
   return std::acos(c);
 }
 
+// Raw moments in double: metre-scale coordinates with centimetre spreads keep ~10
+// significant digits after the mean is subtracted in solve(), far more than needed.
 void ScatterSum::add(const Point3f& p) {
   const double x = p.x, y = p.y, z = p.z;
   count += 1;
@@ -114,6 +118,8 @@ void symmetricEigen3(const double in[9], double values[3], double vectors[9]) {
 
 bool ScatterSum::solve(Plane* plane, Point3f* centroid) const {
   if (count < 3) return false;
+  // Covariance = E[p p^T] - mean mean^T; its eigenvector of the smallest eigenvalue is
+  // the total-least-squares normal (Pearson 1901).
   const double mx = s[0] / count, my = s[1] / count, mz = s[2] / count;
   const double c[9] = {ss[0] / count - mx * mx, ss[1] / count - mx * my, ss[2] / count - mx * mz,
                        ss[1] / count - mx * my, ss[3] / count - my * my, ss[4] / count - my * mz,
@@ -122,6 +128,8 @@ bool ScatterSum::solve(Plane* plane, Point3f* centroid) const {
   symmetricEigen3(c, values, vectors);
   // Collinear or coincident points: the middle eigenvalue vanishes next to the largest.
   if (!(values[2] > 0) || !(values[1] > 1e-9 * values[2]) || !std::isfinite(values[2])) return false;
+  // Normalise again (Jacobi keeps V orthonormal only up to rounding) and orient the
+  // normal towards the camera like every other plane in the module.
   double nx = vectors[0], ny = vectors[3], nz = vectors[6];
   const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
   nx /= len;
@@ -191,6 +199,9 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   const auto nFree32 = static_cast<std::uint32_t>(nFree);
   while (iter < params.maxIterations && static_cast<double>(iter) < needed) {
     ++iter;
+    // Three distinct indices without rejection loops: draw from shrinking ranges and
+    // skip over the ones already taken (a fixed number of draws per hypothesis keeps the
+    // random stream, and so the result, identical on every platform).
     const std::uint32_t i0 = rng.below(nFree32);
     std::uint32_t i1 = rng.below(nFree32 - 1);
     if (i1 >= i0) ++i1;
@@ -208,6 +219,7 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
       const Point3f& p = points[eval_[k]];
       if (std::fabs(h.signedDistance(p)) < params.inlier.thresholdAt(p.z)) ++count;
     }
+    // Strictly more inliers replaces the best: ties keep the earlier hypothesis.
     if (count > bestCount) {
       bestCount = count;
       best = h;
