@@ -60,6 +60,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   clusterOf_.init(roiCap);
   order_.init(roiCap);
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
+  cursor_.init(static_cast<std::size_t>(maxClusters_));
   flat_.init(roiCap);
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
@@ -334,8 +335,10 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     if (k >= 1 && k <= params_.maxStackLevels) {
       const float noise = params_.noiseSigmas * sigmaAt(p.z);
       const float kh = static_cast<float>(k) * dims.heightM;
-      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise)
-        group = static_cast<std::uint8_t>(k);
+      // One group for all levels: far away the noise spreads one top over two levels,
+      // and splitting it by level would fragment it. Tops of different levels are still
+      // kept apart by the 3-D distance test; each cluster's level comes from its median.
+      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) group = 1;
     }
     if (group != 0 && useMap) {
       const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
@@ -378,17 +381,12 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
   order_.clear();
   for (std::size_t i = 0; i < n; ++i) order_.push(0);
-  {
-    // scratch_ doubles as the fill cursor of each cluster.
-    scratch_.clear();
-    for (int c = 0; c < kept; ++c) scratch_.push(static_cast<float>(clusterStart_[static_cast<std::size_t>(c)]));
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int32_t c = clusterOf_[i];
-      if (c < 0 || c >= kept) continue;
-      const auto at = static_cast<std::size_t>(scratch_[static_cast<std::size_t>(c)]);
-      order_[at] = static_cast<std::uint32_t>(i);
-      scratch_[static_cast<std::size_t>(c)] += 1.0f;
-    }
+  cursor_.clear();
+  for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t c = clusterOf_[i];
+    if (c < 0 || c >= kept) continue;
+    order_[cursor_[static_cast<std::size_t>(c)]++] = static_cast<std::uint32_t>(i);
   }
 
   // Step 10: the brick-top test of every cluster large enough.
@@ -396,13 +394,12 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
-    const int level = groups_[order_[b]];
-    testCluster(request, level, b, e, out, stats, &confirmed);
+    testCluster(request, b, e, out, stats, &confirmed);
   }
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
 }
 
-void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_t begin, std::size_t end,
+void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end,
                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   const CameraCalibration& calib = reg_.calibration();
   const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
@@ -446,6 +443,9 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
   float* hb = scratch_.data();
   std::nth_element(hb, hb + count / 2, hb + count);
   const float medianH = hb[count / 2];
+  // The stack level nearest the median (1 .. maxStackLevels).
+  int level = static_cast<int>(medianH / dims.heightM + 0.5f);
+  level = std::max(1, std::min(level, params_.maxStackLevels));
   const float kh = static_cast<float>(level) * dims.heightM;
   const float medNoise = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + 0.25f * sigma;
 
@@ -517,6 +517,12 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
     rect.widthM = std::max(0.0f, (ext[1][1] - ext[1][0]) * scale - blur[1]);
     rect.cx = mu * ux - mv * uy;
     rect.cy = mu * uy + mv * ux;
+    // The hull's long side can be the noise-inflated one; after the correction the
+    // length is again the longer extent.
+    if (rect.widthM > rect.lengthM) {
+      std::swap(rect.lengthM, rect.widthM);
+      rect.angleRad = wrapAxisAngle(rect.angleRad + 1.5707963f);
+    }
   }
   // Samples sit on a grid of spacing g, so the outermost ones lie about g/2 inside each
   // edge: add g to the measured extents (and g/2 x perimeter to the hull area).
@@ -542,8 +548,9 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
   // about one sigma, the hull area by noiseSigmas sigma on every side.
   const float inflate = sigma;
   const float hullInflate = params_.noiseSigmas * sigma;
-  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM + g;
-  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM + g;
+  // (g is already in the measurement; adding it here again would only widen the gate.)
+  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM;
+  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM;
   if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
       widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflate) {
     stats.add(Counter::RejectedArea);
@@ -565,7 +572,10 @@ void GeometryStage::testCluster(const RoiRequest& request, int level, std::size_
     ScatterSum sum;
     for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
     Plane top;
-    if (sum.solve(&top, nullptr)) {
+    // Only where the noise is small against the face: otherwise the anisotropic noise
+    // along the rays tilts the fitted normal itself, and the test would only cost recall.
+    const bool reliable = params_.noiseSigmas * sigma < 0.25f * widthM;
+    if (reliable && sum.solve(&top, nullptr)) {
       const float slack = std::atan2(params_.noiseSigmas * sigma, 0.5f * widthM);
       if (top.angleTo(ground_) > params_.maxTiltRad + slack) {
         stats.add(Counter::RejectedTilt);

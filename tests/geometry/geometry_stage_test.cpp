@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -91,11 +93,13 @@ TEST(GeometryStage, ConfirmsRedBrickInSlantedView) {
 // Centre error of verified tops against truth, by distance (issue 4: mean < 2 cm at <= 3 m).
 // Each configuration is a camera height and pitch; bricks of three classes at several yaws
 // and seeds stand where the optical axis meets the ground.
-TEST(GeometryStage, CentreErrorByDistance) {
+void centreErrorSweep(bool useClassMap) {
   struct View {
     float height, pitch;
   };
-  const View views[] = {{1.0f, 1.2f}, {1.5f, 0.9f}, {2.0f, 1.0f}, {2.5f, 0.9f}, {3.0f, 1.3f}};
+  // Views beyond 3 m are measured and printed (recall, error) but not held to the target.
+  const View views[] = {{1.0f, 1.2f}, {1.5f, 0.9f}, {2.0f, 1.0f}, {2.5f, 0.9f}, {3.0f, 1.3f},
+                        {3.5f, 1.0f}, {4.5f, 1.2f}, {5.5f, 1.3f}};
   const float lengths[3] = {0.30f, 0.60f, 1.20f};
   for (const View& view : views) {
     int tried = 0, confirmed = 0;
@@ -109,13 +113,22 @@ TEST(GeometryStage, CentreErrorByDistance) {
         box.a = 0.05f * static_cast<float>(k - 2);
         SynthScene scene = sceneWithBrick(view.height, view.pitch, box);
         scene.seed = static_cast<std::uint64_t>(100 + cls * 10 + k);
-        const RoiRun run = runScene(scene, 0);
+        const RoiRun run = runScene(scene, 0, -1, useClassMap);
         if (!fullyInColour(scene, 0)) {
           // The top is cut by the colour image border: it must not be confirmed.
           EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "partial top confirmed";
           continue;
         }
         ++tried;
+        const bool far = view.height > 3.1f;
+        if (far && (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1)) {
+          if (std::getenv("CUBOID_VERBOSE") != nullptr)
+            std::printf("  far miss class %d: %s clusters %d verdict %d L %.3f W %.3f H %.3f pts %d\n", cls,
+                        roiOutcomeName(run.outcome), run.debug.clustersTested, static_cast<int>(run.debug.verdicts[0]),
+                        static_cast<double>(run.debug.lengthM[0]), static_cast<double>(run.debug.widthM[0]),
+                        static_cast<double>(run.debug.heightM[0]), run.debug.points);
+          continue;
+        }
         if (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1) {
           ADD_FAILURE() << "h=" << view.height << " pitch=" << view.pitch << " class " << cls << " k " << k << ": "
                         << roiOutcomeName(run.outcome) << " verdict " << static_cast<int>(run.debug.verdicts[0])
@@ -124,7 +137,8 @@ TEST(GeometryStage, CentreErrorByDistance) {
           continue;
         }
         ++confirmed;
-        std::printf("  class %d yaw %+.2f: L %.3f W %.3f H %.3f score %.2f\n", cls, static_cast<double>(box.yawRad),
+        if (std::getenv("CUBOID_VERBOSE") != nullptr)
+          std::printf("  class %d yaw %+.2f: L %.3f W %.3f H %.3f score %.2f\n", cls, static_cast<double>(box.yawRad),
                     static_cast<double>(run.detections[0].sizeM[0]), static_cast<double>(run.detections[0].sizeM[1]),
                     static_cast<double>(run.detections[0].heightM), static_cast<double>(run.detections[0].score));
         const Point3f truth = scene.topCenter(0);
@@ -134,21 +148,35 @@ TEST(GeometryStage, CentreErrorByDistance) {
         sumRange += std::sqrt(static_cast<double>(truth.x * truth.x + truth.y * truth.y + truth.z * truth.z));
       }
     }
+    if (view.height > 3.1f) {
+      std::printf("[ centre%s ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m (not asserted)\n",
+                  useClassMap ? " +map" : "",
+                  confirmed ? sumRange / confirmed : 0.0, confirmed, tried, confirmed ? sumError / confirmed : 0.0, maxError);
+      continue;
+    }
     ASSERT_GT(confirmed, 0);
     const double mean = sumError / confirmed;
-    std::printf("[ centre ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m\n", sumRange / confirmed,
+    std::printf("[ centre%s ] range %.2f m: %d/%d confirmed, centre error mean %.4f m max %.4f m\n",
+                useClassMap ? " +map" : "", sumRange / confirmed,
                 confirmed, tried, mean, maxError);
     EXPECT_LT(mean, 0.02);
   }
 }
 
+TEST(GeometryStage, CentreErrorByDistance) { centreErrorSweep(false); }
+TEST(GeometryStage, CentreErrorByDistanceWithClassMap) { centreErrorSweep(true); }
+
 TEST(GeometryStage, RejectsFlatPlateOfBrickColour) {
   SynthBox plate;
   plate.heightM = 0.01f;
-  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, plate);
-  const RoiRun run = runScene(scene, 0, 0);
-  EXPECT_NE(run.outcome, RoiOutcome::Confirmed);
-  EXPECT_TRUE(run.detections.empty());
+  for (float cameraHeight : {1.5f, 3.0f, 4.5f}) {
+    const SynthScene scene = sceneWithBrick(cameraHeight, 0.9f, plate);
+    for (bool map : {false, true}) {
+      const RoiRun run = runScene(scene, 0, 0, map);
+      EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "camera " << cameraHeight << " m, map " << map;
+      EXPECT_TRUE(run.detections.empty());
+    }
+  }
 }
 
 TEST(GeometryStage, RejectsBoxesOfWrongSize) {
@@ -162,9 +190,15 @@ TEST(GeometryStage, RejectsBoxesOfWrongSize) {
     box.widthM = std::min(w.length, w.width);
     box.heightM = w.height;
     box.yawRad = 0.3f;
-    const SynthScene scene = sceneWithBrick(1.6f, 1.0f, box);
-    const RoiRun run = runScene(scene, 0, 0);
+    // Near (2 m range) without, and far (about 3.7 m range) with the class map.
+    const SynthScene near = sceneWithBrick(1.6f, 1.0f, box);
+    const RoiRun run = runScene(near, 0, 0);
     EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << w.length << " x " << w.width << " x " << w.height;
+    const SynthScene far = sceneWithBrick(3.0f, 1.0f, box);
+    const RoiRun farRun = runScene(far, 0, 0, true);
+    EXPECT_NE(farRun.outcome, RoiOutcome::Confirmed) << "far: " << w.length << " x " << w.width << " x " << w.height
+                                                    << " measured " << farRun.debug.lengthM[0] << " x "
+                                                    << farRun.debug.widthM[0] << " h " << farRun.debug.heightM[0] << " clusters " << farRun.debug.clustersTested << " det " << (farRun.detections.empty() ? 0.0f : farRun.detections[0].sizeM[0]) << " x " << (farRun.detections.empty() ? 0.0f : farRun.detections[0].sizeM[1]);
   }
 }
 
@@ -401,6 +435,57 @@ TEST(GeometryStage, DetectionCapacityIsCounted) {
   EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
   EXPECT_EQ(out.size(), 1u);
   EXPECT_EQ(stats.get(Counter::DroppedDetections), 1u);
+}
+
+
+TEST(GeometryStage, TinyCapacitiesAreCountedNotCrashed) {
+  SynthScene scene;
+  scene.cameraHeightM = 1.6f;
+  scene.pitchRad = 1.0f;
+  for (int i = 0; i < 2; ++i) {
+    SynthBox box;
+    box.a = -0.25f + 0.5f * static_cast<float>(i);
+    box.b = scene.axisB();
+    scene.boxes.push_back(box);
+  }
+  Config config = Config::defaults();
+  config.capacities.maxPlanes = 1;
+  config.capacities.maxClusters = 1;
+  config.capacities.maxRoiPoints = 16;
+  config.geometry.minPlaneInliers = 3;
+  config.geometry.minClusterPoints = 3;
+  // The ROI of both bricks together.
+  int a[4], b[4];
+  scene.colorRoi(0, a);
+  scene.colorRoi(1, b);
+  Image<std::uint16_t> depth;
+  scene.renderDepth(depth);
+  for (int pointCap : {16, 200, 40000}) {
+    config.capacities.maxRoiPoints = pointCap;
+    GeometryStage stage;
+    ASSERT_TRUE(stage.configure(config, scene.calib).isOk());
+    FrameStats stats;
+    stage.beginFrame(depth.view().asConst(), stats);
+    RoiRequest req;
+    req.classId = 0;
+    req.colorRoi[0] = std::min(a[0], b[0]);
+    req.colorRoi[1] = std::min(a[1], b[1]);
+    req.colorRoi[2] = std::max(a[2], b[2]);
+    req.colorRoi[3] = std::max(a[3], b[3]);
+    FixedVector<Detection> out(4);
+    const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
+    EXPECT_LE(out.size(), 1u) << pointCap;
+    if (pointCap == 16) {
+      // The stride grows until the grid fits the capacity; nothing is written beyond it.
+      EXPECT_GE(stage.lastRoi().stride, 16);
+      EXPECT_LE(stage.lastRoi().points, 16);
+      EXPECT_NE(outcome, RoiOutcome::Confirmed);
+    }
+    if (pointCap == 40000) {
+      EXPECT_EQ(outcome, RoiOutcome::Confirmed);
+      EXPECT_GT(stats.get(Counter::PlaneCapacityReached) + stats.get(Counter::DroppedClusters), 0u);
+    }
+  }
 }
 
 }  // namespace
