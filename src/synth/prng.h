@@ -58,7 +58,12 @@ public:
   /// variance 4/12) scaled by sqrt(3). Bounded to +-3.46; avoids log/cos (libm) so the
   /// values are the same on every platform.
   double normal() {
-    const double sum = uniform() + uniform() + uniform() + uniform();
+    // One draw a statement: operands of + are evaluated in an unspecified order, and
+    // floating-point addition is not associative.
+    double sum = uniform();
+    sum += uniform();
+    sum += uniform();
+    sum += uniform();
     return (sum - 2.0) * 1.7320508075688772;
   }
 

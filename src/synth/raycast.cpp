@@ -33,20 +33,20 @@ void sinCos(double angleRad, double* sinOut, double* cosOut) {
   }
 }
 
-Eigen::Vector3d OrientedBox::toLocal(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d d = p - center;
+Vec3 OrientedBox::toLocal(const Vec3& p) const {
+  const Vec3 d = p - center;
   return {cosYaw * d.x() + sinYaw * d.y(), -sinYaw * d.x() + cosYaw * d.y(), d.z()};
 }
 
-Eigen::Vector3d OrientedBox::toWorld(const Eigen::Vector3d& l) const {
+Vec3 OrientedBox::toWorld(const Vec3& l) const {
   return {center.x() + cosYaw * l.x() - sinYaw * l.y(), center.y() + sinYaw * l.x() + cosYaw * l.y(),
           center.z() + l.z()};
 }
 
 BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin) {
   // Step 1: ray into the box frame (a rotation about z and a shift).
-  const Eigen::Vector3d o = box.toLocal(ray.origin);
-  const Eigen::Vector3d d{box.cosYaw * ray.dir.x() + box.sinYaw * ray.dir.y(),
+  const Vec3 o = box.toLocal(ray.origin);
+  const Vec3 d{box.cosYaw * ray.dir.x() + box.sinYaw * ray.dir.y(),
                           -box.sinYaw * ray.dir.x() + box.cosYaw * ray.dir.y(), ray.dir.z()};
   // Step 2: intersect the three slabs; the entry is the latest near-plane crossing.
   double tNear = -1e300, tFar = 1e300;
@@ -91,8 +91,8 @@ double intersectGround(const Ray& ray) {
   return t > 0 ? t : -1;
 }
 
-Eigen::Vector3d faceNormal(const OrientedBox& box, BoxFace face) {
-  const Eigen::Vector3d u{box.cosYaw, box.sinYaw, 0}, v{-box.sinYaw, box.cosYaw, 0}, w{0, 0, 1};
+Vec3 faceNormal(const OrientedBox& box, BoxFace face) {
+  const Vec3 u{box.cosYaw, box.sinYaw, 0}, v{-box.sinYaw, box.cosYaw, 0}, w{0, 0, 1};
   switch (face) {
     case BoxFace::PosU: return u;
     case BoxFace::NegU: return -u;
@@ -106,14 +106,15 @@ Eigen::Vector3d faceNormal(const OrientedBox& box, BoxFace face) {
 
 bool footprintsOverlap(const OrientedBox& a, const OrientedBox& b, double marginM) {
   // Separating axes of two rectangles: the two edge directions of each.
-  const Eigen::Vector2d axes[4] = {{a.cosYaw, a.sinYaw}, {-a.sinYaw, a.cosYaw}, {b.cosYaw, b.sinYaw}, {-b.sinYaw, b.cosYaw}};
-  const Eigen::Vector2d delta{b.center.x() - a.center.x(), b.center.y() - a.center.y()};
-  const Eigen::Vector2d au = axes[0] * (a.half.x() + marginM), av = axes[1] * (a.half.y() + marginM);
-  const Eigen::Vector2d bu = axes[2] * (b.half.x() + marginM), bv = axes[3] * (b.half.y() + marginM);
-  for (const Eigen::Vector2d& axis : axes) {
-    const double ra = std::fabs(au.dot(axis)) + std::fabs(av.dot(axis));
-    const double rb = std::fabs(bu.dot(axis)) + std::fabs(bv.dot(axis));
-    if (std::fabs(delta.dot(axis)) > ra + rb) return false;
+  const double axes[4][2] = {{a.cosYaw, a.sinYaw}, {-a.sinYaw, a.cosYaw}, {b.cosYaw, b.sinYaw}, {-b.sinYaw, b.cosYaw}};
+  const double dx = b.center.x() - a.center.x(), dy = b.center.y() - a.center.y();
+  const double ha[2] = {a.half.x() + marginM, a.half.y() + marginM}, hb[2] = {b.half.x() + marginM, b.half.y() + marginM};
+  for (const auto& axis : axes) {
+    const double ra = std::fabs(ha[0] * (axes[0][0] * axis[0] + axes[0][1] * axis[1])) +
+                      std::fabs(ha[1] * (axes[1][0] * axis[0] + axes[1][1] * axis[1]));
+    const double rb = std::fabs(hb[0] * (axes[2][0] * axis[0] + axes[2][1] * axis[1])) +
+                      std::fabs(hb[1] * (axes[3][0] * axis[0] + axes[3][1] * axis[1]));
+    if (std::fabs(dx * axis[0] + dy * axis[1]) > ra + rb) return false;
   }
   return true;
 }

@@ -2,7 +2,7 @@
 // Analytic ray casting for synth: a ground plane z = 0 and yaw-oriented boxes (world frame, z up).
 #pragma once
 
-#include <Eigen/Core>
+#include "synth/vec3.h"
 
 namespace cuboid::synth {
 
@@ -14,21 +14,21 @@ void sinCos(double angleRad, double* sinOut, double* cosOut);
 
 /// A ray origin + t * dir, t > 0. `dir` need not be unit length; t is in units of |dir|.
 struct Ray {
-  Eigen::Vector3d origin;
-  Eigen::Vector3d dir;
+  Vec3 origin;
+  Vec3 dir;
 };
 
 /// A box standing on its bottom face, rotated about the world z axis by yaw.
 /// Local axes: u = (cos, sin, 0) (length), v = (-sin, cos, 0) (width), w = (0, 0, 1).
 struct OrientedBox {
-  Eigen::Vector3d center{0, 0, 0};  ///< world, metres (the box's centroid)
+  Vec3 center;  ///< world, metres (the box's centroid)
   double cosYaw = 1, sinYaw = 0;
-  Eigen::Vector3d half{0, 0, 0};    ///< half length, half width, half height, metres (> 0)
+  Vec3 half; ///< half length, half width, half height, metres (> 0)
 
   /// World point -> box-local coordinates (u, v, w) around the centre.
-  Eigen::Vector3d toLocal(const Eigen::Vector3d& p) const;
+  Vec3 toLocal(const Vec3& p) const;
   /// Box-local (u, v, w) -> world.
-  Eigen::Vector3d toWorld(const Eigen::Vector3d& local) const;
+  Vec3 toWorld(const Vec3& local) const;
 };
 
 /// Which face of a box a ray hit: +u -u +v -v +w (top) -w (bottom).
@@ -50,7 +50,7 @@ BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin);
 double intersectGround(const Ray& ray);
 
 /// World unit normal of a face.
-Eigen::Vector3d faceNormal(const OrientedBox& box, BoxFace face);
+Vec3 faceNormal(const OrientedBox& box, BoxFace face);
 
 /// True when the ground footprints of two boxes, each grown by `marginM` a side, overlap
 /// (separating-axis test on the two rectangles). A negative margin lets boxes touch.

@@ -6,16 +6,14 @@
 #include <cmath>
 #include <cstring>
 
-#include <Eigen/Geometry>
-
 #include "synth/prng.h"
 #include "synth/raycast.h"
 
 namespace cuboid::synth {
 namespace {
 
-using Eigen::Matrix3d;
-using Eigen::Vector3d;
+using Matrix3d = Mat3;
+using Vector3d = Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 // Stereo baseline of the D435, 49.86 mm on the unit of ../shared/D435.md sec. 6; the right
@@ -149,8 +147,7 @@ Matrix3d axisRotation(const Vector3d& axis, double angleRad) {
   double s, c;
   sinCos(angleRad, &s, &c);
   const Vector3d a = axis.normalized();
-  Matrix3d k;
-  k << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  const Matrix3d k(0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0);
   return Matrix3d::Identity() + s * k + (1 - c) * k * k;
 }
 
@@ -351,14 +348,13 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
   scene.tiltRad = rng.uniform(spec_.minTiltRad, spec_.maxTiltRad);
   const double rollRad = rng.uniform(-spec_.maxRollRad, spec_.maxRollRad);
   const double yawRad = rng.uniform(-kPi, kPi);
-  Matrix3d nadir;
-  nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  const Matrix3d nadir(1, 0, 0, 0, -1, 0, 0, 0, -1);
   scene.depthCam.camToWorld = axisRotation(Vector3d::UnitZ(), yawRad) * nadir * axisRotation(Vector3d::UnitX(), scene.tiltRad) *
                               axisRotation(Vector3d::UnitZ(), rollRad);
   scene.depthCam.origin = Vector3d(0, 0, scene.altitudeM);
   // p_colour = R p_depth + t, so the colour camera's axes are R_wd R^T and its centre is
   // the depth-frame point -R^T t.
-  const Matrix3d r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(calib_.depthToColor.rotation);
+  const Matrix3d r = Matrix3d::fromRowMajor(calib_.depthToColor.rotation);
   const Vector3d t(calib_.depthToColor.translation[0], calib_.depthToColor.translation[1], calib_.depthToColor.translation[2]);
   scene.colorCam.camToWorld = scene.depthCam.camToWorld * r.transpose();
   scene.colorCam.origin = scene.depthCam.origin + scene.depthCam.camToWorld * (-(r.transpose() * t));
@@ -493,7 +489,10 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     const int colorOf = classCount == 0 ? -1 : rng.uniformInt(0, classCount - 1);
     for (int attempt = 0; attempt < 40; ++attempt) {
       Vector3d g;
-      if (!groundUnderPixel(scene, cin, rng.uniform(0.1, 0.9) * cin.width, rng.uniform(0.1, 0.9) * cin.height, &g)) continue;
+      // One draw a statement: the order of evaluation of call arguments is unspecified.
+      const double pu = rng.uniform(0.1, 0.9) * cin.width;
+      const double pv = rng.uniform(0.1, 0.9) * cin.height;
+      if (!groundUnderPixel(scene, cin, pu, pv, &g)) continue;
       const OrientedBox cand = makeBox(g.x(), g.y(), 0.0, rng.uniform(-kPi, kPi), size[0], size[1], size[2]);
       if (overlapsAny(scene, cand, 0.05, -1)) continue;
       SceneBox& b = scene.boxes[scene.boxCount++];
@@ -515,7 +514,10 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     const double wid = colorOf < 0 ? 0.2 : static_cast<double>(config_.classes[static_cast<std::size_t>(colorOf)].widthM) * rng.uniform(0.8, 1.2);
     for (int attempt = 0; attempt < 40; ++attempt) {
       Vector3d g;
-      if (!groundUnderPixel(scene, cin, rng.uniform(0.1, 0.9) * cin.width, rng.uniform(0.1, 0.9) * cin.height, &g)) continue;
+      // One draw a statement: the order of evaluation of call arguments is unspecified.
+      const double pu = rng.uniform(0.1, 0.9) * cin.width;
+      const double pv = rng.uniform(0.1, 0.9) * cin.height;
+      if (!groundUnderPixel(scene, cin, pu, pv, &g)) continue;
       const OrientedBox cand = makeBox(g.x(), g.y(), 0.0, rng.uniform(-kPi, kPi), len, wid, 0.01);
       if (overlapsAny(scene, cand, 0.05, -1)) continue;
       bool onPlate = false;
@@ -535,9 +537,15 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     const int grass = rng.uniformInt(0, spec_.maxGrassPatches);
     for (int i = 0; i < grass && scene.patchCount < kMaxPatches; ++i) {
       Vector3d g;
-      if (!groundUnderPixel(scene, cin, rng.uniform(0.0, 1.0) * cin.width, rng.uniform(0.0, 1.0) * cin.height, &g)) continue;
+      // One draw a statement: the order of evaluation of call arguments is unspecified.
+      const double pu = rng.uniform(0.0, 1.0) * cin.width;
+      const double pv = rng.uniform(0.0, 1.0) * cin.height;
+      if (!groundUnderPixel(scene, cin, pu, pv, &g)) continue;
       Patch& p = scene.patches[scene.patchCount++];
-      p.rect = makeBox(g.x(), g.y(), 0.0, rng.uniform(-kPi, kPi), rng.uniform(0.4, 1.6), rng.uniform(0.3, 1.0), 0.01);
+      const double yaw = rng.uniform(-kPi, kPi);
+      const double len = rng.uniform(0.4, 1.6);
+      const double wid = rng.uniform(0.3, 1.0);
+      p.rect = makeBox(g.x(), g.y(), 0.0, yaw, len, wid, 0.01);
       p.grass = true;
       ++grassPlaced;
     }
@@ -676,8 +684,9 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     info->altitudeM = scene.altitudeM;
     info->tiltRad = scene.tiltRad;
     // World up (0, 0, 1) and the ground z = 0 in the depth frame: n = R^T up, d = -n.c.
-    info->groundNormal = scene.depthCam.camToWorld.transpose() * Vector3d::UnitZ();
-    info->groundD = -info->groundNormal.dot(scene.depthCam.toCamera(Vector3d::Zero()));
+    const Vector3d up = scene.depthCam.camToWorld.transpose() * Vector3d::UnitZ();
+    info->groundNormal = Eigen::Vector3d(up.x(), up.y(), up.z());
+    info->groundD = -up.dot(scene.depthCam.toCamera(Vector3d::Zero()));
     info->wrongBoxes = wrongPlaced;
     info->plates = platesPlaced;
     info->grassPatches = grassPlaced;

@@ -13,8 +13,8 @@ namespace {
 OrientedBox box(double x, double y, double yawRad, double l, double w, double h) {
   OrientedBox b;
   sinCos(yawRad, &b.sinYaw, &b.cosYaw);
-  b.half = Eigen::Vector3d(l / 2, w / 2, h / 2);
-  b.center = Eigen::Vector3d(x, y, h / 2);
+  b.half = Vec3(l / 2, w / 2, h / 2);
+  b.center = Vec3(x, y, h / 2);
   return b;
 }
 
@@ -44,7 +44,7 @@ TEST(RayBox, SideRayEntersTheFacingSide) {
   ASSERT_TRUE(hit.hit);
   EXPECT_NEAR(hit.t, 5 - 0.3, 1e-9);
   EXPECT_EQ(hit.face, BoxFace::PosU);
-  const Eigen::Vector3d n = faceNormal(b, hit.face);
+  const Vec3 n = faceNormal(b, hit.face);
   EXPECT_NEAR(n.y(), 1.0, 1e-12);
 }
 
