@@ -50,6 +50,8 @@ void printSynthUsage(std::FILE* out) {
                "supersampled edges. truth.jsonl: top-face centres in the depth camera frame.\n");
 }
 
+// strtoull alone accepts "-1" (as 2^64-1), leading spaces and trailing junk; a seed or a
+// frame count that is silently something else would make a recording unreproducible.
 bool parseUnsigned(const char* text, std::uint64_t maxValue, std::uint64_t* out) {
   if (text == nullptr || *text == '\0' || *text == '-' || *text == '+') return false;
   errno = 0;
@@ -61,6 +63,8 @@ bool parseUnsigned(const char* text, std::uint64_t maxValue, std::uint64_t* out)
 }
 
 /// mkdir -p. Returns 0 or -errno of the first failure.
+// Each prefix ending at a '/' (and the whole path) is created in turn; existing ones are
+// fine. Goes through the platform seam like the rest of the file access.
 int makeDirs(const std::string& path) {
   for (std::size_t i = 1; i <= path.size(); ++i) {
     if (i < path.size() && path[i] != '/') continue;
@@ -71,6 +75,8 @@ int makeDirs(const std::string& path) {
 }
 
 /// A name this command writes: camera.json, truth.jsonl, NNNNNN.color.ppm, NNNNNN.depth.pgm.
+// Only these names are removed by --force: they are exactly what a run writes, so a stale
+// frame of an earlier, longer run cannot survive into the new recording.
 bool isRecordingFile(const char* name) {
   if (std::strcmp(name, "camera.json") == 0 || std::strcmp(name, "truth.jsonl") == 0) return true;
   for (int i = 0; i < 6; ++i)
@@ -103,6 +109,7 @@ int runSynth(int argc, char** argv) {
   const char* outDir = nullptr;
   std::uint64_t frames = 0, seed = 0, first = 0;
   bool haveFrames = false, haveSeed = false, force = false;
+  // Options may come in any order; each value-taking option consumes the next argument.
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
     if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) {
@@ -154,6 +161,7 @@ int runSynth(int argc, char** argv) {
     std::fprintf(stderr, "cuboid synth: missing %s (see cuboid synth --help)\n", missing);
     return kExitUsage;
   }
+  // An unknown scene lists the valid names, so the user need not open --help.
   const synth::SceneSpec* spec = synth::findScene(sceneName);
   if (spec == nullptr) {
     std::fprintf(stderr, "cuboid synth: unknown scene \"%s\"; scenes:", sceneName);
@@ -195,6 +203,8 @@ int runSynth(int argc, char** argv) {
   }
 
   // Step 3: camera.json, then each frame's pair, then truth.jsonl (all frames' lines).
+  // The images and encode buffers are sized once; the frame loop reuses them. truth.jsonl
+  // is written last so that an interrupted run leaves no truth claiming missing frames.
   synth::SceneGenerator generator(*spec, seed);
   const std::string cameraJson = io::writeCameraJson(generator.calibration());
   if (writeFile(dir + "/camera.json", cameraJson.data(), cameraJson.size()) != 0) return kExitBadInput;
@@ -217,11 +227,13 @@ int runSynth(int argc, char** argv) {
       std::fprintf(stderr, "cuboid synth: frame %u: encoding failed\n", number);
       return kExitBadInput;
     }
+    // Six-digit frame numbers (RECORDING.md); --first + --frames was checked above.
     char name[32];
     std::snprintf(name, sizeof(name), "/%06u.color.ppm", number);
     if (writeFile(dir + name, ppm.data(), ppmBytes) != 0) return kExitBadInput;
     std::snprintf(name, sizeof(name), "/%06u.depth.pgm", number);
     if (writeFile(dir + name, pgm.data(), pgmBytes) != 0) return kExitBadInput;
+    // Counted for the summary line on stderr (stdout stays empty, as for every command).
     truthText += io::writeTruthLine(truth);
     for (const io::TruthBrick& b : truth.bricks) {
       ++bricks;

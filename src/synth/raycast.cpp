@@ -43,6 +43,9 @@ Vec3 OrientedBox::toWorld(const Vec3& l) const {
           center.z() + l.z()};
 }
 
+// The slab method: a box is the intersection of three pairs of parallel planes, so a ray
+// is inside it for the overlap of its three [enter, leave] intervals. Working in the box's
+// own frame keeps the planes axis-aligned, which makes each interval two divisions.
 BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin) {
   // Step 1: ray into the box frame (a rotation about z and a shift).
   const Vec3 o = box.toLocal(ray.origin);
@@ -54,6 +57,7 @@ BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin) {
   bool nearPositive = false;
   for (int axis = 0; axis < 3; ++axis) {
     const double h = box.half[axis];
+    // Parallel to this slab: inside it for all t, or never.
     if (d[axis] == 0.0) {
       if (o[axis] < -h || o[axis] > h) return {};
       continue;
@@ -77,6 +81,8 @@ BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin) {
     if (t1 < tFar) tFar = t1;
     if (tNear > tFar) return {};
   }
+  // No near plane at all (cannot happen for a finite box) or the entry lies behind the
+  // origin: a camera inside a box, or a shadow ray leaving its own surface.
   if (nearAxis < 0 || tNear <= tMin) return {};
   BoxHit hit;
   hit.hit = true;
@@ -85,6 +91,7 @@ BoxHit intersectBox(const OrientedBox& box, const Ray& ray, double tMin) {
   return hit;
 }
 
+// The ground is the world plane z = 0; a ray parallel to it never meets it.
 double intersectGround(const Ray& ray) {
   if (ray.dir.z() == 0.0) return -1;
   const double t = -ray.origin.z() / ray.dir.z();
@@ -104,6 +111,8 @@ Vec3 faceNormal(const OrientedBox& box, BoxFace face) {
   return w;
 }
 
+// Two convex polygons are disjoint iff some edge normal separates their projections
+// (separating axis theorem); rectangles have only two edge directions each.
 bool footprintsOverlap(const OrientedBox& a, const OrientedBox& b, double marginM) {
   // Separating axes of two rectangles: the two edge directions of each.
   const double axes[4][2] = {{a.cosYaw, a.sinYaw}, {-a.sinYaw, a.cosYaw}, {b.cosYaw, b.sinYaw}, {-b.sinYaw, b.cosYaw}};

@@ -26,6 +26,8 @@ constexpr double kMaxRangeM = 10.0;
 // Magnet plate on the top face centre: 0.15 m along the brick, a little under the width.
 constexpr double kMagnetHalfLengthM = 0.075, kMagnetHalfWidthM = 0.07;
 
+// Everything a frame holds lives in fixed arrays inside Scene (kMaxBoxes, kMaxPatches): a
+// frame's set-up never touches the heap, and a spec asking for more simply gets fewer.
 enum class BoxKind : std::uint8_t { Brick, WrongBox };
 
 struct SceneBox {
@@ -98,6 +100,9 @@ Vector3d classAlbedo(const std::string& name) {
 std::uint64_t mixKey(std::uint64_t a, std::uint64_t b) { return hash64(a * 0x9E3779B97F4A7C15ull ^ hash64(b)); }
 
 /// Value noise in [0, 1): a hashed lattice with `cellM` spacing, smoothstep-interpolated.
+// Textures are functions of the world position, not of the pixel, so the colour camera's
+// four subsamples and neighbouring frames see consistent ground, and no texture memory is
+// needed. The lattice value is an integer hash: the same on every platform.
 double valueNoise(double x, double y, double cellM, std::uint64_t salt) {
   const double fx = x / cellM, fy = y / cellM;
   const double flx = std::floor(fx), fly = std::floor(fy);
@@ -143,6 +148,7 @@ Vector3d groundAlbedo(Ground ground, double x, double y, std::uint64_t salt) {
 }
 
 /// Rotation about an axis through the origin (Rodrigues), with the platform-stable sinCos.
+// R = I + sin(a) K + (1 - cos(a)) K^2 with K the cross-product matrix of the unit axis.
 Matrix3d axisRotation(const Vector3d& axis, double angleRad) {
   double s, c;
   sinCos(angleRad, &s, &c);
@@ -189,6 +195,8 @@ bool projectToPixel(const Intrinsics& in, const Vector3d& p, double* u, double* 
   return true;
 }
 
+// Pixel centres are integers, so the image spans [0, w-1] x [0, h-1] in centre
+// coordinates; a margin keeps points that far from the edge.
 bool insideImage(const Intrinsics& in, double u, double v, double marginPx) {
   return u >= marginPx && v >= marginPx && u <= in.width - 1 - marginPx && v <= in.height - 1 - marginPx;
 }
@@ -231,6 +239,9 @@ Hit traceRay(const Scene& scene, const Ray& ray, int cam, double xn, double yn, 
   return best;
 }
 
+// A box's image is the convex hull of its eight projected corners (all in front of the
+// camera), so their min/max is a conservative screen-space bound. Most rays then skip most
+// boxes with four comparisons; this is what keeps a frame at a few hundred milliseconds.
 void computeBounds(Scene& scene, SceneBox& b) {
   const Pose* poses[3] = {&scene.depthCam, &scene.colorCam, &scene.rightCam};
   for (int cam = 0; cam < 3; ++cam) {
@@ -280,6 +291,8 @@ int topCornersInColor(const Scene& scene, const Intrinsics& color, const Oriente
   return inside;
 }
 
+// Only ground-level boxes occupy the ground; a stacked brick lies within its base's
+// footprint and is handled by the stacking rule.
 bool overlapsAny(const Scene& scene, const OrientedBox& box, double marginM, int ignore) {
   for (int i = 0; i < scene.boxCount; ++i) {
     if (i == ignore || scene.boxes[i].level != 1) continue;
@@ -404,6 +417,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     OrientedBox box;
     int level = 1, below = -1;
     // 3a: stacked on a level-1 brick at least as long, along its axis.
+    // Stacking needs a base at least as long, so the upper brick never overhangs.
     if (mode < spec_.stackProb) {
       for (int attempt = 0; attempt < 8 && !placed; ++attempt) {
         if (scene.boxCount == 0) break;
@@ -557,6 +571,8 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
   // point: outside its image (the D435's invalid band on the left edge) or hidden behind a
   // nearer object (the occlusion band left of every near object). Then noise with RMS
   // z^2 * subpixel / (f B), partly correlated over 3x3 pixels, min range, dropouts.
+  // The noise field is drawn for every pixel, hit or not, so the noise at a pixel does
+  // not depend on what else is in the scene.
   for (std::size_t k = 0; k < noiseField_.size(); ++k) noiseField_[k] = static_cast<float>(depthRng.normal());
   const double wWhite = 0.6, wCorrelated = 0.8;  // 0.36 + 0.64 = unit variance
   for (int v = 0; v < kDepthHeight; ++v) {
@@ -576,6 +592,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
       const double ur = xr * din.fx + din.ppx;
       if (ur < 0) continue;
       const Vector3d pWorld = ray.origin + z * ray.dir;
+      // Occlusion from the right imager: anything between it and the point (t < 1).
       const Ray toPoint{scene.rightCam.origin, pWorld - scene.rightCam.origin};
       const Hit block = traceRay(scene, toPoint, 2, xr, yn, 1e-9, 1 - 1e-7, false, -1);
       if (block.box != -2) continue;
@@ -591,6 +608,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
       const double n = wWhite * white + wCorrelated * (sum / 3.0);
       const double zNoisy = z + depthNoiseRmsM(z) * n;
       if (zNoisy < kMinRangeM || zNoisy > kMaxRangeM) continue;
+      // Z16 at depth_scale: round to the nearest unit (1 mm), saturating at 65535.
       const double units = std::floor(zNoisy / calib_.depthScaleM + 0.5);
       out[u] = static_cast<std::uint16_t>(std::min(units, 65535.0));
     }
@@ -615,6 +633,8 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
   // Step 7: colour. 2x2 rays a pixel (soft edges), each shaded by material, sun (Lambert)
   // and optional cast shadows; then exposure, a linear brightness gradient, white balance
   // and sensor noise, rounded to 8 bits.
+  // Rays that miss the ground (steep oblique views) see a pale, unsaturated sky that no
+  // HSV box accepts.
   const Vector3d sky(0.72, 0.80, 0.88);
   for (int v = 0; v < kColorHeight; ++v) {
     Rgb8* out = color.row(v);
@@ -654,6 +674,8 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
           // Foam texture: a few percent of brightness at 3 cm.
           albedo *= 0.97 + 0.06 * valueNoise(p.x() + p.z(), p.y() - p.z(), 0.03, scene.textureSalt + 7);
         }
+        // Lambert with an ambient floor, normalised so a lit top face keeps its albedo: the
+        // brick colours then stay inside the HSV boxes unless shadow or gradient push them.
         double lambert = std::max(0.0, normal.dot(light.sun));
         if (light.shadows && lambert > 0) {
           const Ray toSun{p + normal * 1e-6, light.sun};
@@ -661,12 +683,14 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
         }
         acc += albedo * ((light.ambient + (1 - light.ambient) * lambert) / light.topLight);
       }
+      // Box filter of the 2x2 subsamples: edges blend over about one pixel, like a lens.
       acc *= 0.25;
       const double gx = (u + 0.5) / kColorWidth * 2 - 1, gy = (v + 0.5) / kColorHeight * 2 - 1;
       const double gain = light.exposure * (1 + light.gradient * (light.gradX * gx + light.gradY * gy) * 0.7071);
       double rgb[3];
       for (int c = 0; c < 3; ++c) {
         const double value = acc[c] * gain * light.gain[c] * 255.0 + colorRng.normal() * spec_.colorNoiseDn;
+        // Round half up then clamp: saturation is realistic for bright sand in sun.
         rgb[c] = std::clamp(std::floor(value + 0.5), 0.0, 255.0);
       }
       out[u] = Rgb8{static_cast<std::uint8_t>(rgb[0]), static_cast<std::uint8_t>(rgb[1]), static_cast<std::uint8_t>(rgb[2])};
@@ -694,6 +718,8 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
   for (int i = 0; i < scene.boxCount; ++i) {
     const SceneBox& b = scene.boxes[i];
     if (b.kind != BoxKind::Brick) continue;
+    // Truth covers every real brick, visible or not (RECORDING.md: invisible bricks are
+    // neither required nor counted as false positives); distractors are not bricks.
     const Vector3d top = b.box.toWorld(Vector3d(0, 0, b.box.half.z()));
     const Vector3d centre = scene.depthCam.toCamera(top);
     bool visible = true;
@@ -711,7 +737,9 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
             visible = false;
             break;
           }
+          // Depth must be able to see it at all: beyond the range limits it reads 0.
           if (cam == 0 && (pc.z() < kMinRangeM || pc.z() > kMaxRangeM)) visible = false;
+          // The camera is above every top face, so only another box can hide the sample.
           const Ray ray{poses[cam]->origin, sample - poses[cam]->origin};
           if (traceRay(scene, ray, -1, 0, 0, 1e-9, 1 - 1e-7, false, i).box != -2) visible = false;
         }

@@ -13,6 +13,11 @@ constexpr unsigned kConcrete = 1u << static_cast<unsigned>(Ground::Concrete);
 constexpr unsigned kSand = 1u << static_cast<unsigned>(Ground::Sand);
 constexpr unsigned kGrass = 1u << static_cast<unsigned>(Ground::Grass);
 
+// Each make*() documents its intent in `summary` (printed by `cuboid synth --help`).
+// Altitudes are of the depth camera above the ground; bricks are 0.2 m high, so a top
+// face is 0.2 m (0.4 m stacked) nearer than the ground.
+
+// easy: what a detector must always get right. Little light change, few holes.
 SceneSpec makeEasy() {
   SceneSpec s;
   s.name = "easy";
@@ -25,6 +30,7 @@ SceneSpec makeEasy() {
   return s;
 }
 
+// medium: the typical field case; every effect present at moderate strength.
 SceneSpec makeMedium() {
   SceneSpec s;
   s.name = "medium";
@@ -37,6 +43,8 @@ SceneSpec makeMedium() {
   return s;
 }
 
+// hard: oblique views shrink and shear the top faces, grass competes with green, stacks
+// and touching bricks merge in colour, shadows darken tops, and the lens is distorted.
 SceneSpec makeHard() {
   SceneSpec s;
   s.name = "hard";
@@ -51,6 +59,7 @@ SceneSpec makeHard() {
   return s;
 }
 
+// distractors: a precision test; almost everything brick-coloured is not a brick.
 SceneSpec makeDistractors() {
   SceneSpec s;
   s.name = "distractors";
@@ -63,6 +72,8 @@ SceneSpec makeDistractors() {
   return s;
 }
 
+// close: near the minimum range; long bricks cannot fit in the colour view (they fall
+// back to lying across the border and are then not visible).
 SceneSpec makeClose() {
   SceneSpec s;
   s.name = "close";
@@ -74,6 +85,7 @@ SceneSpec makeClose() {
   return s;
 }
 
+// far: bricks a few pixels wide, depth RMS of 6-25 cm (z^2 law), much ground beyond 10 m.
 SceneSpec makeFar() {
   SceneSpec s;
   s.name = "far";
@@ -86,6 +98,8 @@ SceneSpec makeFar() {
   return s;
 }
 
+// sample: the bundled fixture's scene; guaranteed to show every class and both
+// distractor kinds in each frame, at a height where even orange fits in view.
 SceneSpec makeSample() {
   SceneSpec s;
   s.name = "sample";
