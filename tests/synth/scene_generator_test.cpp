@@ -252,6 +252,32 @@ TEST(SceneGenerator, DepthNoiseRmsMatchesTheModel) {
   }
 }
 
+TEST(SceneGenerator, GrassIsAGreenHighFrequencyDistractor) {
+  // Grass ground: a good part of it passes the green class's HSV box, and it is far more
+  // textured (pixel-to-pixel change) than concrete.
+  const Config config = Config::defaults();
+  const BrickClass& green = config.classes[static_cast<std::size_t>(config.classIndex("green"))];
+  double inGreen[2] = {0, 0}, texture[2] = {0, 0};
+  for (int g = 0; g < 2; ++g) {
+    SceneSpec spec = flatGround(3.0);
+    spec.groundMask = 1u << static_cast<unsigned>(g == 0 ? Ground::Grass : Ground::Concrete);
+    SceneGenerator gen(spec, 21);
+    Frame f;
+    renderOrDie(gen, 0, f);
+    ASSERT_EQ(f.info.ground, g == 0 ? Ground::Grass : Ground::Concrete);
+    for (int y = 0; y < kColorHeight; ++y) {
+      for (int x = 0; x + 1 < kColorWidth; ++x) {
+        inGreen[g] += inClassColor(green, f.color.at(x, y)) ? 1 : 0;
+        texture[g] += std::abs(int(f.color.at(x, y).g) - int(f.color.at(x + 1, y).g));
+      }
+    }
+  }
+  const double n = double(kColorHeight) * (kColorWidth - 1);
+  EXPECT_GT(inGreen[0] / n, 0.3);
+  EXPECT_LT(inGreen[1] / n, 0.01);
+  EXPECT_GT(texture[0], 2 * texture[1]) << texture[0] / n << " vs " << texture[1] / n;
+}
+
 TEST(SceneGenerator, DepthHasTheLeftInvalidBandAndMinimumRange) {
   // The right imager, 50 mm to the right, does not see the leftmost fx * B / z columns.
   SceneGenerator gen(flatGround(2.0), 3);
