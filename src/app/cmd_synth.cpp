@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
-#include "io/camera_json.h"
-#include "io/netpbm.h"
+#include "drivers/recording_writer.h"
 #include "io/truth_jsonl.h"
 #include "platform/sys.h"
 #include "synth/scene_generator.h"
@@ -93,12 +93,6 @@ void collectEntry(const char* name, void* ctx) {
   auto* listing = static_cast<DirListing*>(ctx);
   ++listing->entries;
   if (isRecordingFile(name)) listing->recordingFiles.emplace_back(name);
-}
-
-int writeFile(const std::string& path, const void* data, std::size_t size) {
-  const int rc = writeWholeFile(posixSys(), path.c_str(), data, size);
-  if (rc != 0) std::fprintf(stderr, "cuboid synth: %s: write failed: %s\n", path.c_str(), std::strerror(-rc));
-  return rc;
 }
 
 }  // namespace
@@ -202,45 +196,37 @@ int runSynth(int argc, char** argv) {
     }
   }
 
-  // Step 3: camera.json, then each frame's pair, then truth.jsonl (all frames' lines).
-  // The images and encode buffers are sized once; the frame loop reuses them. truth.jsonl
-  // is written last so that an interrupted run leaves no truth claiming missing frames.
+  // Step 3: the recording, through the project's RecordingWriter (camera.json first, then
+  // each frame's pair and its truth line). The images are sized once and reused.
   synth::SceneGenerator generator(*spec, seed);
-  const std::string cameraJson = io::writeCameraJson(generator.calibration());
-  if (writeFile(dir + "/camera.json", cameraJson.data(), cameraJson.size()) != 0) return kExitBadInput;
+  Result<std::unique_ptr<RecordingWriter>> writer = RecordingWriter::create(posixSys(), dir.c_str(), generator.calibration());
+  if (!writer.isOk()) {
+    std::fprintf(stderr, "cuboid synth: %s\n", writer.status().message());
+    return kExitBadInput;
+  }
   Image<Rgb8> color(synth::kColorWidth, synth::kColorHeight);
   Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
-  std::vector<unsigned char> ppm(io::ppmEncodedSize(synth::kColorWidth, synth::kColorHeight));
-  std::vector<unsigned char> pgm(io::pgm16EncodedSize(synth::kDepthWidth, synth::kDepthHeight));
-  std::string truthText;
   io::TruthFrame truth;
   int bricks = 0, visible = 0;
   for (std::uint64_t k = 0; k < frames; ++k) {
     const auto number = static_cast<std::uint32_t>(first + k);
-    if (Status st = generator.render(number, color.view(), depth.view(), truth); !st.isOk()) {
+    Status st = generator.render(number, color.view(), depth.view(), truth);
+    if (st.isOk()) st = writer.value()->writeFrame(number, color.view().asConst(), depth.view().asConst());
+    if (st.isOk()) st = writer.value()->appendTruth(truth);
+    if (!st.isOk()) {
       std::fprintf(stderr, "cuboid synth: frame %u: %s\n", number, st.message());
       return kExitBadInput;
     }
-    const std::size_t ppmBytes = io::encodePpm(color.view().asConst(), MutableByteSpan(ppm.data(), ppm.size()));
-    const std::size_t pgmBytes = io::encodePgm16(depth.view().asConst(), MutableByteSpan(pgm.data(), pgm.size()));
-    if (ppmBytes == 0 || pgmBytes == 0) {
-      std::fprintf(stderr, "cuboid synth: frame %u: encoding failed\n", number);
-      return kExitBadInput;
-    }
-    // Six-digit frame numbers (RECORDING.md); --first + --frames was checked above.
-    char name[32];
-    std::snprintf(name, sizeof(name), "/%06u.color.ppm", number);
-    if (writeFile(dir + name, ppm.data(), ppmBytes) != 0) return kExitBadInput;
-    std::snprintf(name, sizeof(name), "/%06u.depth.pgm", number);
-    if (writeFile(dir + name, pgm.data(), pgmBytes) != 0) return kExitBadInput;
     // Counted for the summary line on stderr (stdout stays empty, as for every command).
-    truthText += io::writeTruthLine(truth);
     for (const io::TruthBrick& b : truth.bricks) {
       ++bricks;
       visible += b.visible ? 1 : 0;
     }
   }
-  if (writeFile(dir + "/truth.jsonl", truthText.data(), truthText.size()) != 0) return kExitBadInput;
+  if (Status st = writer.value()->close(); !st.isOk()) {
+    std::fprintf(stderr, "cuboid synth: %s\n", st.message());
+    return kExitBadInput;
+  }
   std::fprintf(stderr, "cuboid synth: wrote %llu frames of scene %s (seed %llu) to %s: %d bricks, %d visible\n",
                static_cast<unsigned long long>(frames), spec->name, static_cast<unsigned long long>(seed), dir.c_str(),
                bricks, visible);
