@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
-#include "io/camera_json.h"
-#include "io/netpbm.h"
+#include "drivers/recording_writer.h"
 #include "io/truth_jsonl.h"
 #include "platform/sys.h"
 #include "synth/scene_generator.h"
@@ -50,6 +50,8 @@ void printSynthUsage(std::FILE* out) {
                "supersampled edges. truth.jsonl: top-face centres in the depth camera frame.\n");
 }
 
+// strtoull alone accepts "-1" (as 2^64-1), leading spaces and trailing junk; a seed or a
+// frame count that is silently something else would make a recording unreproducible.
 bool parseUnsigned(const char* text, std::uint64_t maxValue, std::uint64_t* out) {
   if (text == nullptr || *text == '\0' || *text == '-' || *text == '+') return false;
   errno = 0;
@@ -61,6 +63,8 @@ bool parseUnsigned(const char* text, std::uint64_t maxValue, std::uint64_t* out)
 }
 
 /// mkdir -p. Returns 0 or -errno of the first failure.
+// Each prefix ending at a '/' (and the whole path) is created in turn; existing ones are
+// fine. Goes through the platform seam like the rest of the file access.
 int makeDirs(const std::string& path) {
   for (std::size_t i = 1; i <= path.size(); ++i) {
     if (i < path.size() && path[i] != '/') continue;
@@ -71,6 +75,8 @@ int makeDirs(const std::string& path) {
 }
 
 /// A name this command writes: camera.json, truth.jsonl, NNNNNN.color.ppm, NNNNNN.depth.pgm.
+// Only these names are removed by --force: they are exactly what a run writes, so a stale
+// frame of an earlier, longer run cannot survive into the new recording.
 bool isRecordingFile(const char* name) {
   if (std::strcmp(name, "camera.json") == 0 || std::strcmp(name, "truth.jsonl") == 0) return true;
   for (int i = 0; i < 6; ++i)
@@ -89,12 +95,6 @@ void collectEntry(const char* name, void* ctx) {
   if (isRecordingFile(name)) listing->recordingFiles.emplace_back(name);
 }
 
-int writeFile(const std::string& path, const void* data, std::size_t size) {
-  const int rc = writeWholeFile(posixSys(), path.c_str(), data, size);
-  if (rc != 0) std::fprintf(stderr, "cuboid synth: %s: write failed: %s\n", path.c_str(), std::strerror(-rc));
-  return rc;
-}
-
 }  // namespace
 
 int runSynth(int argc, char** argv) {
@@ -103,6 +103,7 @@ int runSynth(int argc, char** argv) {
   const char* outDir = nullptr;
   std::uint64_t frames = 0, seed = 0, first = 0;
   bool haveFrames = false, haveSeed = false, force = false;
+  // Options may come in any order; each value-taking option consumes the next argument.
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
     if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) {
@@ -154,6 +155,7 @@ int runSynth(int argc, char** argv) {
     std::fprintf(stderr, "cuboid synth: missing %s (see cuboid synth --help)\n", missing);
     return kExitUsage;
   }
+  // An unknown scene lists the valid names, so the user need not open --help.
   const synth::SceneSpec* spec = synth::findScene(sceneName);
   if (spec == nullptr) {
     std::fprintf(stderr, "cuboid synth: unknown scene \"%s\"; scenes:", sceneName);
@@ -194,41 +196,37 @@ int runSynth(int argc, char** argv) {
     }
   }
 
-  // Step 3: camera.json, then each frame's pair, then truth.jsonl (all frames' lines).
+  // Step 3: the recording, through the project's RecordingWriter (camera.json first, then
+  // each frame's pair and its truth line). The images are sized once and reused.
   synth::SceneGenerator generator(*spec, seed);
-  const std::string cameraJson = io::writeCameraJson(generator.calibration());
-  if (writeFile(dir + "/camera.json", cameraJson.data(), cameraJson.size()) != 0) return kExitBadInput;
+  Result<std::unique_ptr<RecordingWriter>> writer = RecordingWriter::create(posixSys(), dir.c_str(), generator.calibration());
+  if (!writer.isOk()) {
+    std::fprintf(stderr, "cuboid synth: %s\n", writer.status().message());
+    return kExitBadInput;
+  }
   Image<Rgb8> color(synth::kColorWidth, synth::kColorHeight);
   Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
-  std::vector<unsigned char> ppm(io::ppmEncodedSize(synth::kColorWidth, synth::kColorHeight));
-  std::vector<unsigned char> pgm(io::pgm16EncodedSize(synth::kDepthWidth, synth::kDepthHeight));
-  std::string truthText;
   io::TruthFrame truth;
   int bricks = 0, visible = 0;
   for (std::uint64_t k = 0; k < frames; ++k) {
     const auto number = static_cast<std::uint32_t>(first + k);
-    if (Status st = generator.render(number, color.view(), depth.view(), truth); !st.isOk()) {
+    Status st = generator.render(number, color.view(), depth.view(), truth);
+    if (st.isOk()) st = writer.value()->writeFrame(number, color.view().asConst(), depth.view().asConst());
+    if (st.isOk()) st = writer.value()->appendTruth(truth);
+    if (!st.isOk()) {
       std::fprintf(stderr, "cuboid synth: frame %u: %s\n", number, st.message());
       return kExitBadInput;
     }
-    const std::size_t ppmBytes = io::encodePpm(color.view().asConst(), MutableByteSpan(ppm.data(), ppm.size()));
-    const std::size_t pgmBytes = io::encodePgm16(depth.view().asConst(), MutableByteSpan(pgm.data(), pgm.size()));
-    if (ppmBytes == 0 || pgmBytes == 0) {
-      std::fprintf(stderr, "cuboid synth: frame %u: encoding failed\n", number);
-      return kExitBadInput;
-    }
-    char name[32];
-    std::snprintf(name, sizeof(name), "/%06u.color.ppm", number);
-    if (writeFile(dir + name, ppm.data(), ppmBytes) != 0) return kExitBadInput;
-    std::snprintf(name, sizeof(name), "/%06u.depth.pgm", number);
-    if (writeFile(dir + name, pgm.data(), pgmBytes) != 0) return kExitBadInput;
-    truthText += io::writeTruthLine(truth);
+    // Counted for the summary line on stderr (stdout stays empty, as for every command).
     for (const io::TruthBrick& b : truth.bricks) {
       ++bricks;
       visible += b.visible ? 1 : 0;
     }
   }
-  if (writeFile(dir + "/truth.jsonl", truthText.data(), truthText.size()) != 0) return kExitBadInput;
+  if (Status st = writer.value()->close(); !st.isOk()) {
+    std::fprintf(stderr, "cuboid synth: %s\n", st.message());
+    return kExitBadInput;
+  }
   std::fprintf(stderr, "cuboid synth: wrote %llu frames of scene %s (seed %llu) to %s: %d bricks, %d visible\n",
                static_cast<unsigned long long>(frames), spec->name, static_cast<unsigned long long>(seed), dir.c_str(),
                bricks, visible);
