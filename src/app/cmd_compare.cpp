@@ -1,14 +1,404 @@
 // SPDX-License-Identifier: MIT
-// cuboid compare: not built yet (issue 8); says so instead of pretending.
+// cuboid compare: our detector, its ablations and the OpenCV/PCL reference side by side.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <climits>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "app/commands.h"
+#include "app/common.h"
+#include "detector/ablations.h"
+#include "drivers/replay_source.h"
+#include "eval/scoring.h"
+#include "io/detection_jsonl.h"
+#include "io/truth_jsonl.h"
+#include "platform/sys.h"
 
 namespace cuboid::app {
+namespace {
 
-int runCompare(int /*argc*/, char** /*argv*/) {
-  std::fprintf(stderr, "cuboid compare: not implemented in this build yet (issue 8)\n");
-  return kExitUsage;
+constexpr const char* kUsage =
+    "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--json]\n"
+    "\n"
+    "Runs every approach on every recording and prints one table, one row per approach:\n"
+    "  ours        the detector (colour candidates verified by depth geometry)\n"
+    "  color-only  colour stage only; centre = rectangle-centre ray on the raised ground\n"
+    "  depth-only  planes and clusters over the whole frame; colour read afterwards\n"
+    "  peer        bench/peers/cuboid_peers, the same method on OpenCV + PCL (child process)\n"
+    "Each is scored against the recording's truth.jsonl (RECORDING.md \"Scoring\"); a\n"
+    "recording without truth.jsonl is a negative set (every detection is a false positive).\n"
+    "\n"
+    "  --peers PATH   the reference binary (default: $CUBOID_PEERS, else cuboid_peers in the\n"
+    "                 build tree next to this executable, bench/peers/)\n"
+    "  --no-peers     skip the reference (the table says it was not run)\n"
+    "  --config FILE  configuration for every approach (the peer gets the same file)\n"
+    "  --json         one JSON object instead of the table (with per-distance tallies)\n"
+    "\n"
+    "Speed ratio = peer median ms / approach median ms, both measured in this run.\n"
+    "Memory: in-process approaches report resident-set growth from detector creation to\n"
+    "the end of its run; the peer reports its peak resident set (getrusage of the child).\n";
+
+struct Approach {
+  std::string name;
+  bool ran = false;
+  std::string error;  // why it did not run / failed ("" when it ran)
+  eval::Score score;
+  double memBytes = -1;
+};
+
+// Resident set size now, bytes (/proc/self/statm, second field = resident pages).
+double currentRssBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return -1;
+  unsigned long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%lu %lu", &size, &resident);
+  std::fclose(f);
+  if (n != 2) return -1;
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+// Truth of one recording by frame number; empty map when it has none.
+Result<std::map<std::uint32_t, io::TruthFrame>> loadTruth(const std::string& path) {
+  std::map<std::uint32_t, io::TruthFrame> out;
+  if (path.empty()) return out;
+  Sys& sys = posixSys();
+  const std::int64_t size = sys.fileSize(path.c_str());
+  if (size < 0) return Status::error(Errc::Io, "%s: cannot read: %s", path.c_str(), std::strerror(static_cast<int>(-size)));
+  std::string text(static_cast<std::size_t>(size), '\0');
+  const std::int64_t got = readWholeFile(sys, path.c_str(), text.data(), text.size());
+  if (got < 0) return Status::error(Errc::Io, "%s: cannot read: %s", path.c_str(), std::strerror(static_cast<int>(-got)));
+  auto parsed = io::parseTruthJsonl(ByteSpan(reinterpret_cast<const unsigned char*>(text.data()), static_cast<std::size_t>(got)));
+  if (!parsed.isOk()) {
+    Status s = parsed.status();
+    s.withContext("%s", path.c_str());
+    return s;
+  }
+  for (io::TruthFrame& t : parsed.value()) out[t.frame] = std::move(t);
+  return out;
+}
+
+void scoreFrames(const std::vector<io::ParsedFrame>& frames, const std::map<std::uint32_t, io::TruthFrame>& truth,
+                 bool hasTruth, eval::Score& score) {
+  for (const io::ParsedFrame& f : frames) {
+    const auto it = truth.find(f.frame);
+    score.addFrame(f, hasTruth && it != truth.end() ? &it->second : nullptr);
+  }
+}
+
+// Runs one in-process approach over one recording; the output goes through the same
+// formatter and parser as the peer's, so both are scored from identical text.
+Status runInProcess(const char* dir, const Config& config, int which, std::vector<io::ParsedFrame>* frames,
+                    double* memBytes) {
+  Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), dir);
+  if (!src.isOk()) return src.status();
+  ReplaySource& source = *src.value();
+  const double rss0 = currentRssBytes();
+  Result<std::unique_ptr<Detector>> det = which == 0   ? Detector::create(config, source.calibration())
+                                          : which == 1 ? createColorOnlyDetector(config, source.calibration())
+                                                       : createDepthOnlyDetector(config, source.calibration());
+  if (!det.isOk()) return det.status();
+  Detector& detector = *det.value();
+  std::vector<unsigned char> line(io::detectionLineCapacity(static_cast<std::size_t>(config.capacities.maxDetections),
+                                                            static_cast<std::size_t>(config.capacities.maxRegions)));
+  Frame frame;
+  for (;;) {
+    Result<SourceState> st = source.next(frame);
+    if (!st.isOk()) return st.status();
+    if (st.value() == SourceState::End) break;
+    if (st.value() == SourceState::Skipped) {
+      std::fprintf(stderr, "cuboid compare: skipped: %s\n", source.lastSkip().message());
+      continue;
+    }
+    const FrameResult r = detector.process(frame);
+    const std::size_t n = io::formatDetectionLine(r, detector.classNames(), MutableByteSpan(line.data(), line.size()));
+    if (n == 0) return Status::error(Errc::OutOfRange, "%s: frame %u: detection line too long", dir, r.frame);
+    Result<io::ParsedFrame> p = io::parseDetectionLine(ByteSpan(line.data(), n));
+    if (!p.isOk()) return p.status();
+    frames->push_back(std::move(p.value()));
+  }
+  const double rss1 = currentRssBytes();
+  if (rss0 >= 0 && rss1 >= 0) *memBytes = std::max(*memBytes, rss1 - rss0);
+  return Status::ok();
+}
+
+// Runs the peer binary as a child; its stdout (detection lines) is parsed, its peak RSS
+// comes from wait4's rusage (Linux ru_maxrss is in kilobytes).
+Status runPeer(const std::string& binary, const char* dir, const char* configPath, std::vector<io::ParsedFrame>* frames,
+               double* memBytes) {
+  int fds[2];
+  if (::pipe(fds) != 0) return Status::error(Errc::Io, "pipe: %s", std::strerror(errno));
+  std::vector<std::string> args = {binary, dir};
+  if (configPath != nullptr) {
+    args.push_back("--config");
+    args.push_back(configPath);
+  }
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return Status::error(Errc::Io, "fork: %s", std::strerror(errno));
+  if (pid == 0) {
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    ::execv(binary.c_str(), argv.data());
+    std::fprintf(stderr, "cuboid compare: cannot run %s: %s\n", binary.c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  std::string out;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  struct rusage ru {};
+  while (::wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return Status::error(Errc::Io, "%s %s: exited with %d", binary.c_str(), dir,
+                         WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
+  *memBytes = std::max(*memBytes, static_cast<double>(ru.ru_maxrss) * 1024.0);
+  Result<std::vector<io::ParsedFrame>> parsed =
+      io::parseDetectionJsonl(ByteSpan(reinterpret_cast<const unsigned char*>(out.data()), out.size()));
+  if (!parsed.isOk()) {
+    Status s = parsed.status();
+    s.withContext("%s output", binary.c_str());
+    return s;
+  }
+  *frames = std::move(parsed.value());
+  return Status::ok();
+}
+
+std::string defaultPeerPath() {
+  if (const char* env = std::getenv("CUBOID_PEERS")) return env;
+  char exe[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return "";
+  exe[n] = '\0';
+  std::string dir(exe);
+  dir = dir.substr(0, dir.rfind('/'));
+  // Build tree: <build>/src/app/cuboid and <build>/bench/peers/cuboid_peers.
+  for (const char* rel : {"/../../bench/peers/cuboid_peers", "/cuboid_peers"}) {
+    const std::string p = dir + rel;
+    if (::access(p.c_str(), X_OK) == 0) return p;
+  }
+  return "";
+}
+
+double medianMs(const Approach& a) { return eval::percentile(a.score.frameMs, 50); }
+
+void printTable(const std::vector<Approach>& rows, const Approach& peer) {
+  const double peerMedian = peer.ran ? medianMs(peer) : 0;
+  std::printf("%-11s %7s %6s %5s %9s %7s %9s %9s %9s %9s %12s\n", "approach", "frames", "dets", "fp", "precision",
+              "recall", "err_cm", "med_ms", "p99_ms", "mem_MiB", "speed_vs_peer");
+  for (const Approach& a : rows) {
+    if (!a.ran) {
+      std::printf("%-11s not run: %s\n", a.name.c_str(), a.error.c_str());
+      continue;
+    }
+    const eval::Tally& t = a.score.all;
+    const std::size_t dets = t.correct + t.drifted + t.falsePositives + t.ignored;
+    const double med = medianMs(a);
+    char ratio[32];
+    if (peer.ran && med > 0)
+      std::snprintf(ratio, sizeof ratio, "%.1fx", peerMedian / med);
+    else
+      std::snprintf(ratio, sizeof ratio, "n/a");
+    char err[32];
+    if (t.errorsM.empty())
+      std::snprintf(err, sizeof err, "-");
+    else
+      std::snprintf(err, sizeof err, "%.2f", 100.0 * t.meanErrorM());
+    std::printf("%-11s %7zu %6zu %5zu %9.3f %7.3f %9s %9.3f %9.3f %9.1f %12s\n", a.name.c_str(), a.score.frames, dets,
+                t.falsePositives, t.precision(), t.recall(), err, med, eval::percentile(a.score.frameMs, 99),
+                a.memBytes / (1024.0 * 1024.0), ratio);
+  }
+  if (!peer.ran) std::printf("peer (OpenCV/PCL reference) not run: %s; no speed ratio\n", peer.error.c_str());
+}
+
+void printNumber(double v) {
+  if (std::isfinite(v))
+    std::printf("%.6g", v);
+  else
+    std::printf("null");
+}
+
+void printTallyJson(const eval::Tally& t) {
+  std::printf("{\"visible\": %zu, \"correct\": %zu, \"drifted\": %zu, \"false_positives\": %zu, \"precision\": ",
+              t.visible, t.correct, t.drifted, t.falsePositives);
+  printNumber(t.precision());
+  std::printf(", \"recall\": ");
+  printNumber(t.recall());
+  std::printf(", \"mean_error_m\": ");
+  if (t.errorsM.empty())
+    std::printf("null");
+  else
+    printNumber(t.meanErrorM());
+  std::printf("}");
+}
+
+void printJson(const std::vector<Approach>& rows, const Approach& peer, const std::vector<std::string>& recordings) {
+  const double peerMedian = peer.ran ? medianMs(peer) : 0;
+  std::printf("{\"recordings\": [");
+  for (std::size_t i = 0; i < recordings.size(); ++i) std::printf("%s\"%s\"", i ? ", " : "", recordings[i].c_str());
+  std::printf("],\n \"approaches\": [");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Approach& a = rows[i];
+    std::printf("%s\n  {\"name\": \"%s\", \"ran\": %s", i ? "," : "", a.name.c_str(), a.ran ? "true" : "false");
+    if (!a.ran) {
+      std::printf(", \"error\": \"");
+      for (const char* c = a.error.c_str(); *c; ++c) {
+        if (*c == '"' || *c == '\\') std::putchar('\\');
+        std::putchar(*c >= 0x20 ? *c : ' ');
+      }
+      std::printf("\"}");
+      continue;
+    }
+    const double med = medianMs(a);
+    std::printf(", \"frames\": %zu, \"median_ms\": ", a.score.frames);
+    printNumber(med);
+    std::printf(", \"p99_ms\": ");
+    printNumber(eval::percentile(a.score.frameMs, 99));
+    std::printf(", \"mem_bytes\": ");
+    printNumber(a.memBytes);
+    std::printf(", \"speed_vs_peer\": ");
+    if (peer.ran && med > 0)
+      printNumber(peerMedian / med);
+    else
+      std::printf("null");
+    std::printf(",\n   \"all\": ");
+    printTallyJson(a.score.all);
+    std::printf(",\n   \"distance\": [");
+    for (int b = 0; b < eval::kDistanceBins; ++b) {
+      std::printf("%s{\"bin\": \"%s\", \"tally\": ", b ? ", " : "", eval::distanceBinName(b));
+      printTallyJson(a.score.perDistance[static_cast<std::size_t>(b)]);
+      std::printf("}");
+    }
+    std::printf("]}");
+  }
+  std::printf("\n ]}\n");
+}
+
+}  // namespace
+
+int runCompare(int argc, char** argv) {
+  // Step 1: arguments. Every problem is a usage error that names the argument.
+  std::vector<std::string> recordings;
+  const char* configPath = nullptr;
+  std::string peerPath;
+  bool noPeers = false, json = false;
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return kExitOk;
+    }
+    if (std::strcmp(a, "--json") == 0) {
+      json = true;
+    } else if (std::strcmp(a, "--no-peers") == 0) {
+      noPeers = true;
+    } else if (std::strcmp(a, "--peers") == 0 || std::strcmp(a, "--config") == 0) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "cuboid compare: %s needs a value\n\n%s", a, kUsage);
+        return kExitUsage;
+      }
+      if (a[2] == 'p')
+        peerPath = argv[++i];
+      else
+        configPath = argv[++i];
+    } else if (a[0] == '-') {
+      std::fprintf(stderr, "cuboid compare: unknown option \"%s\"\n\n%s", a, kUsage);
+      return kExitUsage;
+    } else {
+      recordings.emplace_back(a);
+    }
+  }
+  if (recordings.empty()) {
+    std::fprintf(stderr, "cuboid compare: no RECORDING given\n\n%s", kUsage);
+    return kExitUsage;
+  }
+  if (noPeers && !peerPath.empty()) {
+    std::fprintf(stderr, "cuboid compare: --peers and --no-peers exclude each other\n\n%s", kUsage);
+    return kExitUsage;
+  }
+  for (const std::string& r : recordings) {
+    if (!isDirectory(r)) {
+      std::fprintf(stderr, "cuboid compare: %s: not a recording directory\n", r.c_str());
+      return kExitBadInput;
+    }
+  }
+  if (!peerPath.empty() && ::access(peerPath.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "cuboid compare: --peers %s: not an executable file\n", peerPath.c_str());
+    return kExitBadInput;
+  }
+  Result<Config> config = loadConfig(configPath);
+  if (!config.isOk()) {
+    std::fprintf(stderr, "cuboid compare: %s\n", config.status().message());
+    return kExitBadInput;
+  }
+
+  // Step 2: the approaches, each over every recording.
+  std::vector<Approach> rows(4);
+  rows[0].name = "ours";
+  rows[1].name = "color-only";
+  rows[2].name = "depth-only";
+  rows[3].name = "peer";
+  if (!noPeers && peerPath.empty()) peerPath = defaultPeerPath();
+  if (noPeers) rows[3].error = "--no-peers";
+  else if (peerPath.empty()) rows[3].error = "cuboid_peers not found (build with -DCUBOID_BUILD_PEERS=ON or pass --peers)";
+  for (Approach& a : rows) a.ran = a.error.empty();
+
+  for (const std::string& dir : recordings) {
+    const std::string truthPath = dir + "/truth.jsonl";
+    const bool hasTruth = ::access(truthPath.c_str(), R_OK) == 0;
+    Result<std::map<std::uint32_t, io::TruthFrame>> truth = loadTruth(hasTruth ? truthPath : "");
+    if (!truth.isOk()) {
+      std::fprintf(stderr, "cuboid compare: %s\n", truth.status().message());
+      return kExitBadInput;
+    }
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      Approach& a = rows[k];
+      if (!a.ran) continue;
+      std::fprintf(stderr, "cuboid compare: %s on %s\n", a.name.c_str(), dir.c_str());
+      std::vector<io::ParsedFrame> frames;
+      const Status s = k < 3 ? runInProcess(dir.c_str(), config.value(), static_cast<int>(k), &frames, &a.memBytes)
+                             : runPeer(peerPath, dir.c_str(), configPath, &frames, &a.memBytes);
+      if (!s.isOk()) {
+        // A recording that cannot be read stops the run; a failing peer only loses its row.
+        if (k < 3) {
+          std::fprintf(stderr, "cuboid compare: %s: %s\n", a.name.c_str(), s.message());
+          return kExitBadInput;
+        }
+        a.ran = false;
+        a.error = s.message();
+        std::fprintf(stderr, "cuboid compare: peer: %s\n", s.message());
+        continue;
+      }
+      scoreFrames(frames, truth.value(), hasTruth, a.score);
+    }
+  }
+
+  // Step 3: the table (or JSON), speed ratios against the peer of this same run.
+  if (json)
+    printJson(rows, rows[3], recordings);
+  else
+    printTable(rows, rows[3]);
+  return kExitOk;
 }
 
 }  // namespace cuboid::app
