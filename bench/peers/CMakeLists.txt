@@ -28,4 +28,11 @@ target_compile_definitions(cuboid_peers PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(cuboid_peers PRIVATE cuboid_core cuboid_io cuboid_drivers cuboid_platform
                       ${OpenCV_LIBS} ${PCL_LIBRARIES})
 cuboid_set_options(cuboid_peers)
-set(CUBOID_PEERS_BINARY $<TARGET_FILE:cuboid_peers> PARENT_SCOPE)
+
+# The end-to-end test of the reference (label peers): only where it is built.
+if(CUBOID_BUILD_TESTS AND TARGET cuboid_test_support)
+  cuboid_add_test(NAME peers_e2e_tests SRCS ${PROJECT_SOURCE_DIR}/tests/peers/peers_e2e_test.cpp
+                  LIBS cuboid_core cuboid_drivers cuboid_io LABELS peers)
+  target_compile_definitions(peers_e2e_tests PRIVATE CUBOID_PEERS_BINARY="$<TARGET_FILE:cuboid_peers>")
+  add_dependencies(peers_e2e_tests cuboid_peers)
+endif()
