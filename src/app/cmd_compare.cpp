@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -45,8 +44,9 @@ constexpr const char* kUsage =
     "  --json         one JSON object instead of the table (with per-distance tallies)\n"
     "\n"
     "Speed ratio = peer median ms / approach median ms, both measured in this run.\n"
-    "Memory: in-process approaches report resident-set growth from detector creation to\n"
-    "the end of its run; the peer reports its peak resident set (getrusage of the child).\n";
+    "Every approach runs in a child process (ours and the ablations in a fork of this one,\n"
+    "the peer by exec); mem_MiB is that child's peak resident set (wait4 rusage), which\n"
+    "includes the recording's frame buffers and, for the peer, the OpenCV/PCL libraries.\n";
 
 struct Approach {
   std::string name;
@@ -55,17 +55,6 @@ struct Approach {
   eval::Score score;
   double memBytes = -1;
 };
-
-// Resident set size now, bytes (/proc/self/statm, second field = resident pages).
-double currentRssBytes() {
-  std::FILE* f = std::fopen("/proc/self/statm", "r");
-  if (f == nullptr) return -1;
-  unsigned long size = 0, resident = 0;
-  const int n = std::fscanf(f, "%lu %lu", &size, &resident);
-  std::fclose(f);
-  if (n != 2) return -1;
-  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-}
 
 // Truth of one recording by frame number; empty map when it has none.
 Result<std::map<std::uint32_t, io::TruthFrame>> loadTruth(const std::string& path) {
@@ -95,25 +84,45 @@ void scoreFrames(const std::vector<io::ParsedFrame>& frames, const std::map<std:
   }
 }
 
-// Runs one in-process approach over one recording; the output goes through the same
-// formatter and parser as the peer's, so both are scored from identical text.
-Status runInProcess(const char* dir, const Config& config, int which, std::vector<io::ParsedFrame>* frames,
-                    double* memBytes) {
+// Writes all of `bytes` to fd (a pipe to the parent).
+bool writeAll(int fd, const unsigned char* bytes, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, bytes, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    bytes += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+// The body of an in-process approach, run in a forked child: the detector over one
+// recording, each frame's line through the same formatter the peer uses, into `fd`.
+// Returns the child's exit code (messages on stderr name the problem).
+int detectInto(int fd, const char* dir, const Config& config, int which) {
   Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), dir);
-  if (!src.isOk()) return src.status();
+  if (!src.isOk()) {
+    std::fprintf(stderr, "cuboid compare: %s\n", src.status().message());
+    return kExitBadInput;
+  }
   ReplaySource& source = *src.value();
-  const double rss0 = currentRssBytes();
   Result<std::unique_ptr<Detector>> det = which == 0   ? Detector::create(config, source.calibration())
                                           : which == 1 ? createColorOnlyDetector(config, source.calibration())
                                                        : createDepthOnlyDetector(config, source.calibration());
-  if (!det.isOk()) return det.status();
+  if (!det.isOk()) {
+    std::fprintf(stderr, "cuboid compare: %s\n", det.status().message());
+    return kExitBadInput;
+  }
   Detector& detector = *det.value();
   std::vector<unsigned char> line(io::detectionLineCapacity(static_cast<std::size_t>(config.capacities.maxDetections),
                                                             static_cast<std::size_t>(config.capacities.maxRegions)));
   Frame frame;
   for (;;) {
     Result<SourceState> st = source.next(frame);
-    if (!st.isOk()) return st.status();
+    if (!st.isOk()) {
+      std::fprintf(stderr, "cuboid compare: %s\n", st.status().message());
+      return kExitBadInput;
+    }
     if (st.value() == SourceState::End) break;
     if (st.value() == SourceState::Skipped) {
       std::fprintf(stderr, "cuboid compare: skipped: %s\n", source.lastSkip().message());
@@ -121,20 +130,22 @@ Status runInProcess(const char* dir, const Config& config, int which, std::vecto
     }
     const FrameResult r = detector.process(frame);
     const std::size_t n = io::formatDetectionLine(r, detector.classNames(), MutableByteSpan(line.data(), line.size()));
-    if (n == 0) return Status::error(Errc::OutOfRange, "%s: frame %u: detection line too long", dir, r.frame);
-    Result<io::ParsedFrame> p = io::parseDetectionLine(ByteSpan(line.data(), n));
-    if (!p.isOk()) return p.status();
-    frames->push_back(std::move(p.value()));
+    if (n == 0) {
+      std::fprintf(stderr, "cuboid compare: %s: frame %u: detection line too long\n", dir, r.frame);
+      return kExitBadInput;
+    }
+    if (!writeAll(fd, line.data(), n)) return kExitBadInput;
   }
-  const double rss1 = currentRssBytes();
-  if (rss0 >= 0 && rss1 >= 0) *memBytes = std::max(*memBytes, rss1 - rss0);
-  return Status::ok();
+  return kExitOk;
 }
 
-// Runs the peer binary as a child; its stdout (detection lines) is parsed, its peak RSS
-// comes from wait4's rusage (Linux ru_maxrss is in kilobytes).
-Status runPeer(const std::string& binary, const char* dir, const char* configPath, std::vector<io::ParsedFrame>* frames,
-               double* memBytes) {
+// Every approach runs in its own child process: the in-process ones in a fork of this
+// one, the peer by exec. So each is measured the same way: its detection lines come
+// through a pipe and are parsed by one parser, and its peak resident set comes from
+// wait4's rusage (Linux ru_maxrss, kilobytes; a fork starts with this small process's
+// pages). which: 0 ours, 1 colour-only, 2 depth-only, 3 the peer binary.
+Status runApproach(int which, const std::string& binary, const char* dir, const Config& config, const char* configPath,
+                   std::vector<io::ParsedFrame>* frames, double* memBytes) {
   int fds[2];
   if (::pipe(fds) != 0) return Status::error(Errc::Io, "pipe: %s", std::strerror(errno));
   std::vector<std::string> args = {binary, dir};
@@ -145,11 +156,14 @@ Status runPeer(const std::string& binary, const char* dir, const char* configPat
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
   const pid_t pid = ::fork();
   if (pid < 0) return Status::error(Errc::Io, "fork: %s", std::strerror(errno));
   if (pid == 0) {
-    ::dup2(fds[1], STDOUT_FILENO);
     ::close(fds[0]);
+    if (which < 3) ::_exit(detectInto(fds[1], dir, config, which));
+    ::dup2(fds[1], STDOUT_FILENO);
     ::close(fds[1]);
     ::execv(binary.c_str(), argv.data());
     std::fprintf(stderr, "cuboid compare: cannot run %s: %s\n", binary.c_str(), std::strerror(errno));
@@ -169,15 +183,16 @@ Status runPeer(const std::string& binary, const char* dir, const char* configPat
   struct rusage ru {};
   while (::wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
   }
+  const char* what = which < 3 ? "detector" : binary.c_str();
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return Status::error(Errc::Io, "%s %s: exited with %d", binary.c_str(), dir,
+    return Status::error(Errc::Io, "%s on %s: exited with %d", what, dir,
                          WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
   *memBytes = std::max(*memBytes, static_cast<double>(ru.ru_maxrss) * 1024.0);
   Result<std::vector<io::ParsedFrame>> parsed =
       io::parseDetectionJsonl(ByteSpan(reinterpret_cast<const unsigned char*>(out.data()), out.size()));
   if (!parsed.isOk()) {
     Status s = parsed.status();
-    s.withContext("%s output", binary.c_str());
+    s.withContext("%s output", what);
     return s;
   }
   *frames = std::move(parsed.value());
@@ -376,8 +391,8 @@ int runCompare(int argc, char** argv) {
       if (!a.ran) continue;
       std::fprintf(stderr, "cuboid compare: %s on %s\n", a.name.c_str(), dir.c_str());
       std::vector<io::ParsedFrame> frames;
-      const Status s = k < 3 ? runInProcess(dir.c_str(), config.value(), static_cast<int>(k), &frames, &a.memBytes)
-                             : runPeer(peerPath, dir.c_str(), configPath, &frames, &a.memBytes);
+      const Status s =
+          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config.value(), configPath, &frames, &a.memBytes);
       if (!s.isOk()) {
         // A recording that cannot be read stops the run; a failing peer only loses its row.
         if (k < 3) {

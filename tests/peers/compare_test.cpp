@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "run_command.h"
+#include "peers_run.h"
 #include "scene_frames.h"
 #include "test_paths.h"
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "io/detection_jsonl.h"
-#include "run_command.h"
+#include "peers_run.h"
 #include "scene_frames.h"
 #include "test_paths.h"
 
