@@ -254,8 +254,9 @@ void printNumber(double v) {
 }
 
 void printTallyJson(const eval::Tally& t) {
-  std::printf("{\"visible\": %zu, \"correct\": %zu, \"drifted\": %zu, \"false_positives\": %zu, \"precision\": ",
-              t.visible, t.correct, t.drifted, t.falsePositives);
+  std::printf("{\"visible\": %zu, \"correct\": %zu, \"drifted\": %zu, \"false_positives\": %zu, \"ignored\": %zu, "
+              "\"precision\": ",
+              t.visible, t.correct, t.drifted, t.falsePositives, t.ignored);
   printNumber(t.precision());
   std::printf(", \"recall\": ");
   printNumber(t.recall());
