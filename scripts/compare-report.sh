@@ -152,7 +152,9 @@ lines.append("""## Approaches
 
 Scoring is RECORDING.md's (`eval::Score`): a match is the same colour within 0.10 m; precision counts
 detections not matched to invisible bricks; the real recordings have no truth, so every detection
-there is a false positive. `ms` is each approach's own per-frame processing time (decoding excluded).
+there is a false positive. `ms` is the process CPU time of each frame's processing (decoding
+excluded), each approach on one core (the peer with `cv::setNumThreads(1)`); CPU time rather
+than wall time because this machine was shared, which inflates long frames far more than short ones.
 `speed vs peer` = peer median ms / approach median ms, both from the same `cuboid compare` run.
 Peak RSS is the child process's `ru_maxrss` (every approach runs in its own child; the peer's
 includes the OpenCV/PCL libraries, ours the recording's frame buffers).

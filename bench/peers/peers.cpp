@@ -32,6 +32,8 @@
 #include <pcl/surface/convex_hull.h>
 
 #include <algorithm>
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -193,7 +195,8 @@ private:
       const std::vector<std::vector<cv::Point>> one{c.contour};
       cv::drawContours(own, one, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), INT_MAX,
                        cv::Point(-br.x, -br.y));
-      cv::bitwise_and(own, mask_for(c.classId)(br), own);  // the region's own pixels
+      cv::compare(labels_(br), c.classId + 1, classMask_, cv::CMP_EQ);
+      cv::bitwise_and(own, classMask_, own);  // the region's own pixels (not its holes)
       cv::Mat cover = coverRoi_[static_cast<std::size_t>(c.classId)](br).clone();
       for (std::size_t k = 0; k < classes; ++k) {
         if (static_cast<int>(k) != c.classId) cover |= coverRect_[k](br);
@@ -219,12 +222,6 @@ private:
       kept.push_back(std::move(c));
     }
     return kept;
-  }
-
-  // The pixels of class k (labels_ == k + 1), as a mask view.
-  cv::Mat mask_for(int k) {
-    cv::compare(labels_, k + 1, classMask_, cv::CMP_EQ);
-    return classMask_;
   }
 
   // ---------------------------------------------------------------- depth half
@@ -658,9 +655,20 @@ private:
 };
 
 constexpr const char* kUsage =
-    "usage: cuboid_peers RECORDING [--config FILE]\n"
+    "usage: cuboid_peers RECORDING [--config FILE] [--cpu-time]\n"
     "The cuboid method on OpenCV + PCL (the reference of `cuboid compare`); prints the\n"
-    "detection JSON Lines of RECORDING.md on stdout, one line a frame, with \"ms\".\n";
+    "detection JSON Lines of RECORDING.md on stdout, one line a frame, with \"ms\":\n"
+    "wall time of the frame's processing, or with --cpu-time the process CPU time (robust\n"
+    "on a loaded machine; `cuboid compare` uses it for every approach).\n";
+
+// Milliseconds of the chosen clock.
+double nowMs(bool cpu) {
+  if (!cpu)
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 }  // namespace
 
@@ -668,14 +676,20 @@ int main(int argc, char** argv) {
   // PCL reports degenerate RANSAC samples on stderr, a line per sample; they are normal
   // here (sparse ROIs) and printing them would only slow the reference down.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  // One core, like our detector (and the board's budget): OpenCV's worker threads would
+  // otherwise make the per-frame times incomparable (and CPU time include their spinning).
+  cv::setNumThreads(1);
   const char* dir = nullptr;
   const char* configPath = nullptr;
+  bool cpuTime = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
+    if (std::strcmp(argv[i], "--cpu-time") == 0) {
+      cpuTime = true;
+    } else if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
       configPath = argv[++i];
     } else if (argv[i][0] != '-' && dir == nullptr) {
       dir = argv[i];
@@ -732,11 +746,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cuboid_peers: skipped: %s\n", source.value()->lastSkip().message());
       continue;
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = nowMs(cpuTime);
     peer.process(frame);
     cuboid::FrameResult r;
     r.frame = frame.number;
-    r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    r.ms = nowMs(cpuTime) - t0;
     r.detections = cuboid::Span<const Detection>(peer.detections_.data(), peer.detections_.size());
     r.regions = cuboid::Span<const Region>(peer.regions_.data(), peer.regions_.size());
     r.stats = peer.stats_;

@@ -2,6 +2,7 @@
 // cuboid compare: our detector, its ablations and the OpenCV/PCL reference side by side.
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -27,7 +28,7 @@ namespace cuboid::app {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--json]\n"
+    "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--json] [--wall]\n"
     "\n"
     "Runs every approach on every recording and prints one table, one row per approach:\n"
     "  ours        the detector (colour candidates verified by depth geometry)\n"
@@ -42,8 +43,11 @@ constexpr const char* kUsage =
     "  --no-peers     skip the reference (the table says it was not run)\n"
     "  --config FILE  configuration for every approach (the peer gets the same file)\n"
     "  --json         one JSON object instead of the table (with per-distance tallies)\n"
+    "  --wall         time frames by wall clock (the detectors' own \"ms\") instead of the\n"
+    "                 default process CPU time, which a loaded machine distorts far less\n"
     "\n"
-    "Speed ratio = peer median ms / approach median ms, both measured in this run.\n"
+    "Speed ratio = peer median ms / approach median ms, both measured in this run, each\n"
+    "on one core (the peer runs OpenCV single-threaded).\n"
     "Every approach runs in a child process (ours and the ablations in a fork of this one,\n"
     "the peer by exec); mem_MiB is that child's peak resident set (wait4 rusage), which\n"
     "includes the recording's frame buffers and, for the peer, the OpenCV/PCL libraries.\n";
@@ -99,7 +103,14 @@ bool writeAll(int fd, const unsigned char* bytes, std::size_t n) {
 // The body of an in-process approach, run in a forked child: the detector over one
 // recording, each frame's line through the same formatter the peer uses, into `fd`.
 // Returns the child's exit code (messages on stderr name the problem).
-int detectInto(int fd, const char* dir, const Config& config, int which) {
+// Process CPU time, milliseconds (the child runs one thread, so this is the detector's).
+double cpuMs() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+int detectInto(int fd, const char* dir, const Config& config, int which, bool wall) {
   Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), dir);
   if (!src.isOk()) {
     std::fprintf(stderr, "cuboid compare: %s\n", src.status().message());
@@ -128,7 +139,9 @@ int detectInto(int fd, const char* dir, const Config& config, int which) {
       std::fprintf(stderr, "cuboid compare: skipped: %s\n", source.lastSkip().message());
       continue;
     }
-    const FrameResult r = detector.process(frame);
+    const double c0 = cpuMs();
+    FrameResult r = detector.process(frame);
+    if (!wall) r.ms = cpuMs() - c0;
     const std::size_t n = io::formatDetectionLine(r, detector.classNames(), MutableByteSpan(line.data(), line.size()));
     if (n == 0) {
       std::fprintf(stderr, "cuboid compare: %s: frame %u: detection line too long\n", dir, r.frame);
@@ -145,7 +158,7 @@ int detectInto(int fd, const char* dir, const Config& config, int which) {
 // wait4's rusage (Linux ru_maxrss, kilobytes; a fork starts with this small process's
 // pages). which: 0 ours, 1 colour-only, 2 depth-only, 3 the peer binary.
 Status runApproach(int which, const std::string& binary, const char* dir, const Config& config, const char* configPath,
-                   std::vector<io::ParsedFrame>* frames, double* memBytes) {
+                   bool wall, std::vector<io::ParsedFrame>* frames, double* memBytes) {
   int fds[2];
   if (::pipe(fds) != 0) return Status::error(Errc::Io, "pipe: %s", std::strerror(errno));
   std::vector<std::string> args = {binary, dir};
@@ -153,6 +166,7 @@ Status runApproach(int which, const std::string& binary, const char* dir, const 
     args.push_back("--config");
     args.push_back(configPath);
   }
+  if (!wall) args.push_back("--cpu-time");
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -162,7 +176,7 @@ Status runApproach(int which, const std::string& binary, const char* dir, const 
   if (pid < 0) return Status::error(Errc::Io, "fork: %s", std::strerror(errno));
   if (pid == 0) {
     ::close(fds[0]);
-    if (which < 3) ::_exit(detectInto(fds[1], dir, config, which));
+    if (which < 3) ::_exit(detectInto(fds[1], dir, config, which, wall));
     ::dup2(fds[1], STDOUT_FILENO);
     ::close(fds[1]);
     ::execv(binary.c_str(), argv.data());
@@ -268,9 +282,10 @@ void printTallyJson(const eval::Tally& t) {
   std::printf("}");
 }
 
-void printJson(const std::vector<Approach>& rows, const Approach& peer, const std::vector<std::string>& recordings) {
+void printJson(const std::vector<Approach>& rows, const Approach& peer, const std::vector<std::string>& recordings,
+               bool wall) {
   const double peerMedian = peer.ran ? medianMs(peer) : 0;
-  std::printf("{\"recordings\": [");
+  std::printf("{\"clock\": \"%s\", \"recordings\": [", wall ? "wall" : "cpu");
   for (std::size_t i = 0; i < recordings.size(); ++i) std::printf("%s\"%s\"", i ? ", " : "", recordings[i].c_str());
   std::printf("],\n \"approaches\": [");
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -317,7 +332,7 @@ int runCompare(int argc, char** argv) {
   std::vector<std::string> recordings;
   const char* configPath = nullptr;
   std::string peerPath;
-  bool noPeers = false, json = false;
+  bool noPeers = false, json = false, wall = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
@@ -326,6 +341,8 @@ int runCompare(int argc, char** argv) {
     }
     if (std::strcmp(a, "--json") == 0) {
       json = true;
+    } else if (std::strcmp(a, "--wall") == 0) {
+      wall = true;
     } else if (std::strcmp(a, "--no-peers") == 0) {
       noPeers = true;
     } else if (std::strcmp(a, "--peers") == 0 || std::strcmp(a, "--config") == 0) {
@@ -393,7 +410,7 @@ int runCompare(int argc, char** argv) {
       std::fprintf(stderr, "cuboid compare: %s on %s\n", a.name.c_str(), dir.c_str());
       std::vector<io::ParsedFrame> frames;
       const Status s =
-          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config.value(), configPath, &frames, &a.memBytes);
+          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config.value(), configPath, wall, &frames, &a.memBytes);
       if (!s.isOk()) {
         // A recording that cannot be read stops the run; a failing peer only loses its row.
         if (k < 3) {
@@ -411,9 +428,10 @@ int runCompare(int argc, char** argv) {
 
   // Step 3: the table (or JSON), speed ratios against the peer of this same run.
   if (json)
-    printJson(rows, rows[3], recordings);
+    printJson(rows, rows[3], recordings, wall);
   else
     printTable(rows, rows[3]);
+  if (!json) std::printf("times: %s ms per frame, one core each\n", wall ? "wall-clock" : "process CPU");
   return kExitOk;
 }
 
