@@ -61,12 +61,15 @@ using cuboid::Region;
 constexpr int kNoDepth = -1;
 constexpr int kOutside = -2;
 
+// n.p + d = 0 with |n| = 1 and d >= 0 (normal towards the camera), as src/geometry's
+// Plane, so dist() is the height above the plane on the camera's side.
 struct Plane {
   Eigen::Vector3f n{0, 0, 1};
   float d = 0;
   float dist(const pcl::PointXYZ& p) const { return n.x() * p.x + n.y() * p.y + n.z() * p.z + d; }
 };
 
+// One colour region that passed the filters: what region voting and the depth half need.
 struct Candidate {
   int classId = -1;
   double areaPx = 0;
@@ -79,6 +82,9 @@ struct Candidate {
 
 float clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
 
+// The whole method for one calibration and configuration. Unlike src/ it allocates freely
+// (cv::Mat, pcl::PointCloud, std::vector per frame), as typical OpenCV/PCL code does;
+// buffers that are reused across frames are members only where that is the idiom.
 class PeerDetector {
 public:
   PeerDetector(const Config& config, const cuboid::CameraCalibration& calib)
@@ -225,9 +231,12 @@ private:
   }
 
   // ---------------------------------------------------------------- depth half
+  // Depth noise RMS at z and the RANSAC inlier distance there (src/geometry's InlierModel).
   float sigmaAt(float z) const { return g_.noiseRmsAt1mM * z * z; }
   float inlierAt(float z) const { return std::min(g_.planeDistanceM + g_.noiseSigmas * sigmaAt(z), g_.maxPlaneDistanceM); }
 
+  // Depth pixel -> point in the depth frame; point -> colour pixel. The same calibration
+  // maths (camera.h) as src/, so both sides see identical points.
   pcl::PointXYZ deproject(int u, int v, std::uint16_t raw) const {
     const auto z = static_cast<float>(static_cast<double>(raw) * calib_.depthScaleM);
     const Eigen::Vector3f p = cuboid::deprojectPixel(calib_.depth, static_cast<float>(u), static_cast<float>(v), z);
@@ -268,6 +277,9 @@ private:
     return true;
   }
 
+  // The frame's ground: the largest plane of every groundSampleStride-th pixel, kept only
+  // if it holds 15% of them (GeometryStage::beginFrame's rule). Done once per frame, and
+  // only when a candidate needs it.
   void frameGround() {
     frameGroundDone_ = true;
     const int s = g_.groundSampleStride;
@@ -293,6 +305,7 @@ private:
     frameGroundValid_ = true;
   }
 
+  // An unconfirmed candidate is reported as a region (up to maxRegions).
   void addRegion(const Candidate& c) {
     if (static_cast<int>(regions_.size()) >= cfg_.capacities.maxRegions) {
       stats_.add(Counter::DroppedOutputRegions);
@@ -304,6 +317,7 @@ private:
     regions_.push_back(r);
   }
 
+  // The depth half for one candidate: cloud, planes, ground, top points, clusters, test.
   void verify(const Candidate& c) {
     stats_.add(Counter::RoisProcessed);
     if (!frameGroundDone_) frameGround();

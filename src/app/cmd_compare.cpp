@@ -52,6 +52,7 @@ constexpr const char* kUsage =
     "the peer by exec); mem_MiB is that child's peak resident set (wait4 rusage), which\n"
     "includes the recording's frame buffers and, for the peer, the OpenCV/PCL libraries.\n";
 
+// One row of the table: an approach and everything measured about it over all recordings.
 struct Approach {
   std::string name;
   bool ran = false;
@@ -60,7 +61,8 @@ struct Approach {
   double memBytes = -1;
 };
 
-// Truth of one recording by frame number; empty map when it has none.
+// Truth of one recording by frame number; empty map when it has none. Read with the
+// same parser `cuboid eval` uses, so a bad line is named the same way.
 Result<std::map<std::uint32_t, io::TruthFrame>> loadTruth(const std::string& path) {
   std::map<std::uint32_t, io::TruthFrame> out;
   if (path.empty()) return out;
@@ -80,6 +82,8 @@ Result<std::map<std::uint32_t, io::TruthFrame>> loadTruth(const std::string& pat
   return out;
 }
 
+// Scores one approach's frames of one recording. A frame with no truth line (or a
+// recording without truth.jsonl: a negative set) scores every detection as false.
 void scoreFrames(const std::vector<io::ParsedFrame>& frames, const std::map<std::uint32_t, io::TruthFrame>& truth,
                  bool hasTruth, eval::Score& score) {
   for (const io::ParsedFrame& f : frames) {
@@ -213,6 +217,8 @@ Status runApproach(int which, const std::string& binary, const char* dir, const 
   return Status::ok();
 }
 
+// Where the reference is looked for when --peers is not given: $CUBOID_PEERS, then the
+// build tree this executable belongs to (both are built by the same CMake project).
 std::string defaultPeerPath() {
   if (const char* env = std::getenv("CUBOID_PEERS")) return env;
   char exe[PATH_MAX];
@@ -229,8 +235,11 @@ std::string defaultPeerPath() {
   return "";
 }
 
+// Median per-frame time over every scored frame (nearest rank, eval::percentile).
 double medianMs(const Approach& a) { return eval::percentile(a.score.frameMs, 50); }
 
+// The human table. A row that did not run says why instead of showing numbers, and
+// without the peer no ratio is printed at all (n/a), never an invented one.
 void printTable(const std::vector<Approach>& rows, const Approach& peer) {
   const double peerMedian = peer.ran ? medianMs(peer) : 0;
   std::printf("%-11s %7s %6s %5s %9s %7s %9s %9s %9s %9s %12s\n", "approach", "frames", "dets", "fp", "precision",
@@ -260,6 +269,7 @@ void printTable(const std::vector<Approach>& rows, const Approach& peer) {
   if (!peer.ran) std::printf("peer (OpenCV/PCL reference) not run: %s; no speed ratio\n", peer.error.c_str());
 }
 
+// JSON has no NaN or infinity: those print as null.
 void printNumber(double v) {
   if (std::isfinite(v))
     std::printf("%.6g", v);
@@ -267,6 +277,8 @@ void printNumber(double v) {
     std::printf("null");
 }
 
+// One Tally as a JSON object (the counts behind precision and recall, so the report
+// script can pool sets and distance bins correctly).
 void printTallyJson(const eval::Tally& t) {
   std::printf("{\"visible\": %zu, \"correct\": %zu, \"drifted\": %zu, \"false_positives\": %zu, \"ignored\": %zu, "
               "\"precision\": ",
@@ -282,6 +294,8 @@ void printTallyJson(const eval::Tally& t) {
   std::printf("}");
 }
 
+// The machine-readable form for scripts/compare-report.sh: per approach the totals and
+// the per-distance tallies (eval::distanceBin), plus which clock timed the frames.
 void printJson(const std::vector<Approach>& rows, const Approach& peer, const std::vector<std::string>& recordings,
                bool wall) {
   const double peerMedian = peer.ran ? medianMs(peer) : 0;
@@ -327,6 +341,8 @@ void printJson(const std::vector<Approach>& rows, const Approach& peer, const st
 
 }  // namespace
 
+// Exit codes: 0 table printed (even when the peer failed: its row says so), 1 a recording,
+// truth file or configuration that cannot be read, 2 usage.
 int runCompare(int argc, char** argv) {
   // Step 1: arguments. Every problem is a usage error that names the argument.
   std::vector<std::string> recordings;
@@ -385,7 +401,8 @@ int runCompare(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  // Step 2: the approaches, each over every recording.
+  // Step 2: the approaches, each over every recording. Recordings run one after another
+  // and approaches one at a time, so no two measurements share the CPU with each other.
   std::vector<Approach> rows(4);
   rows[0].name = "ours";
   rows[1].name = "color-only";
@@ -404,6 +421,8 @@ int runCompare(int argc, char** argv) {
       std::fprintf(stderr, "cuboid compare: %s\n", truth.status().message());
       return kExitBadInput;
     }
+    // Every approach sees the same recording directory and the same Config (the peer gets
+    // the same --config file), so differences come from the methods, not their inputs.
     for (std::size_t k = 0; k < rows.size(); ++k) {
       Approach& a = rows[k];
       if (!a.ran) continue;

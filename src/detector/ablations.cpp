@@ -27,6 +27,8 @@ public:
   Span<const char* const> classNames() const override { return Span<const char* const>(names_.data(), names_.size()); }
 
 protected:
+  // Validation as Detector::create (errors name the key or field) and the output tables
+  // sized from the capacities, so process() never allocates.
   Status initBase(const Config& config, const CameraCalibration& calib) {
     CUBOID_TRY(config.validate());
     CUBOID_TRY(validateCalibration(calib));
@@ -39,6 +41,8 @@ protected:
     return Status::ok();
   }
 
+  // A frame whose images do not have the calibration's sizes cannot be mapped between the
+  // two images: the result is empty and BadFrameSize says so (as the full detector does).
   bool sizesMatch(const Frame& f) const {
     if (f.depth.width != calib_.depth.width || f.depth.height != calib_.depth.height || f.depth.data == nullptr)
       return false;
@@ -47,6 +51,7 @@ protected:
     return f.yuyv.data != nullptr && f.yuyv.width == calib_.color.width && f.yuyv.height == calib_.color.height;
   }
 
+  // Output tables: when full, the counter goes up and the frame goes on.
   void addRegion(int classId, const int bbox[4]) {
     Region r;
     r.classId = classId;
@@ -78,6 +83,9 @@ protected:
 };
 
 // ---------------------------------------------------------------------------------------
+// Colour only: what the colour stage alone would report. It shows the false positives that
+// geometric verification removes (flat plates, grass, brick-coloured objects) and how far
+// the region's rectangle centre is from the true top centre.
 class ColorOnlyDetector final : public AblationBase {
 public:
   Status init(const Config& config, const CameraCalibration& calib) {
@@ -159,6 +167,9 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------
+// Depth only: what the geometry alone would find when it must search the whole frame. It
+// shows what colour buys: speed (small ROIs instead of the frame) and recall at range
+// (a dense sample of a small box instead of a coarse sample of everything).
 class DepthOnlyDetector final : public AblationBase {
 public:
   Status init(const Config& config, const CameraCalibration& calib) {
@@ -211,6 +222,8 @@ public:
   }
 
 private:
+  // Step 2 (before 2a): the class of every colour pixel, by the exact HSV table the colour
+  // stage uses, only for frames where geometry found something to read it for.
   void labelColors(const Frame& frame) {
     bool ok = false;
     if (frame.colorFormat == ColorFormat::Rgb8) {
@@ -258,6 +271,7 @@ private:
   FixedVector<Detection> tops_;
 };
 
+// Creates and initialises one ablation; the error of init() is returned as it is.
 template <typename T>
 Result<std::unique_ptr<Detector>> make(const Config& config, const CameraCalibration& calib) {
   auto d = std::make_unique<T>();
