@@ -19,6 +19,7 @@ struct ComponentStats {
   int areaPx = 0;     ///< pixel count
   int bbox[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1, inclusive
   int startX = 0, startY = 0;  ///< first pixel in raster order (top row, left-most): contour start
+  int runs = 0;                ///< horizontal runs (a solid region has about one a row; texture many)
   std::int64_t sumX = 0, sumY = 0;                ///< sum of x, of y (exact)
   std::int64_t sumXX = 0, sumYY = 0, sumXY = 0;   ///< raw second moments (exact)
 
@@ -83,6 +84,7 @@ private:
   std::unique_ptr<UfNode[]> uf_;
   std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none
   std::unique_ptr<std::int32_t[]> rowStart_;  ///< first run of each row, height + 1 entries
+  std::unique_ptr<std::int32_t[]> paintLo_, paintHi_;  ///< per row: columns painted last frame
   std::unique_ptr<ComponentStats[]> stats_;
   int statCount_ = 0;
   Image<std::int32_t> map_;
