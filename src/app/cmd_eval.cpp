@@ -19,7 +19,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: cuboid eval RECORDING... [--config FILE] [--frames A:B] [--json]\n"
-    "                   [--require-precision P] [--require-recall R]\n"
+    "                   [--range MIN:MAX] [--require-precision P] [--require-recall R]\n"
     "\n"
     "Runs the detector over each recording and scores its output against the recording's\n"
     "truth.jsonl by the rules of ../shared/RECORDING.md (\"Scoring\"): precision, recall,\n"
@@ -28,6 +28,8 @@ constexpr const char* kUsage =
     "Recordings without truth.jsonl are scored as negatives: every detection is false.\n"
     "\n"
     "  --json                  one JSON object on standard output instead of the table\n"
+    "  --range MIN:MAX         only bricks MIN..MAX metres from the camera are required;\n"
+    "                          others count like invisible ones (default: all)\n"
     "  --require-precision P   exit 3 when overall precision is below P (0..1)\n"
     "  --require-recall R      exit 3 when overall recall is below R (0..1)\n"
     "\n"
@@ -122,6 +124,7 @@ int runEval(int argc, char** argv) {
   FrameRange range;
   bool json = false;
   double needPrecision = -1, needRecall = -1;
+  double minRange = 0, maxRange = 1e9;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const bool hasValue = i + 1 < argc;
@@ -130,6 +133,17 @@ int runEval(int argc, char** argv) {
       return kExitOk;
     } else if (std::strcmp(a, "--json") == 0) {
       json = true;
+    } else if (std::strcmp(a, "--range") == 0 && hasValue) {
+      const char* v = argv[++i];
+      char* end = nullptr;
+      const double lo = std::strtod(v, &end);
+      const double hi = (end != v && *end == ':') ? std::strtod(end + 1, &end) : -1;
+      if (*end != '\0' || !(lo >= 0 && hi > lo)) {
+        std::fprintf(stderr, "cuboid eval: --range \"%s\": expected MIN:MAX metres, MIN < MAX\n", v);
+        return kExitUsage;
+      }
+      minRange = lo;
+      maxRange = hi;
     } else if (std::strcmp(a, "--config") == 0 && hasValue) {
       configPath = argv[++i];
     } else if (std::strcmp(a, "--frames") == 0 && hasValue) {
@@ -165,6 +179,8 @@ int runEval(int argc, char** argv) {
   }
 
   eval::Score score;
+  score.minRangeM = minRange;
+  score.maxRangeM = maxRange;
   std::size_t skipped = 0;
   for (const std::string& r : recordings) {
     if (!scoreRecording(r, config.value(), range, score, skipped)) return kExitBadInput;

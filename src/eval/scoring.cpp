@@ -78,9 +78,13 @@ Tally& Score::classTally(const std::string& name) {
 void Score::addFrame(const io::ParsedFrame& detected, const io::TruthFrame* truth) {
   ++frames;
   frameMs.push_back(detected.ms);
-  static const std::vector<io::TruthBrick> kNoBricks;
-  const std::vector<io::TruthBrick>& bricks = truth ? truth->bricks : kNoBricks;
   if (truth == nullptr) ++framesWithoutTruth;
+  // Bricks outside the scored range count as not visible (see minRangeM).
+  std::vector<io::TruthBrick> bricks = truth ? truth->bricks : std::vector<io::TruthBrick>{};
+  for (io::TruthBrick& b : bricks) {
+    const double r = std::sqrt(b.center[0] * b.center[0] + b.center[1] * b.center[1] + b.center[2] * b.center[2]);
+    if (r < minRangeM || r > maxRangeM) b.visible = false;
+  }
 
   // Step 1: visible bricks are what recall counts.
   for (const io::TruthBrick& b : bricks) {

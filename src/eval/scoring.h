@@ -49,6 +49,9 @@ struct Score {
   std::size_t frames = 0;
   std::size_t framesWithoutTruth = 0;  ///< detection lines whose frame has no truth line
   std::vector<double> frameMs;         ///< `ms` of every scored frame
+  /// Only bricks at this range (metres from the depth camera) are required; the others are
+  /// treated like invisible ones (neither required nor false when found). Default: all.
+  double minRangeM = 0, maxRangeM = 1e9;
 
   /// Adds one frame. `truth` may be null (no truth line for that frame): every detection
   /// then counts as a false positive, and framesWithoutTruth goes up.

@@ -105,6 +105,20 @@ TEST(Scoring, FrameWithoutTruthCountsDetectionsAsFalse) {
   EXPECT_EQ(s.perDistance[2].falsePositives, 1u);
 }
 
+TEST(Scoring, BricksOutsideTheRangeAreNotRequired) {
+  io::TruthFrame t;
+  t.bricks = {brick("red", 0, 0, 2), brick("blue", 0, 0, 7)};
+  io::ParsedFrame f;
+  f.detections = {det("blue", 0, 0, 7.02)};
+  Score s;
+  s.maxRangeM = 6;
+  s.addFrame(f, &t);
+  EXPECT_EQ(s.all.visible, 1u);
+  EXPECT_EQ(s.all.falsePositives, 0u);
+  EXPECT_EQ(s.all.ignored, 1u);
+  EXPECT_DOUBLE_EQ(s.all.recall(), 0.0);
+}
+
 TEST(Scoring, DistanceBins) {
   const double a[3] = {0, 0, 1.99}, b[3] = {0, 0, 2.0}, c[3] = {3, 0, 5.5}, d[3] = {0, 0, 50};
   EXPECT_EQ(distanceBin(a), 0);

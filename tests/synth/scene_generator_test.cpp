@@ -253,10 +253,11 @@ TEST(SceneGenerator, DepthNoiseRmsMatchesTheModel) {
 }
 
 TEST(SceneGenerator, GrassIsAGreenHighFrequencyDistractor) {
-  // Grass ground: a good part of it passes the green class's HSV box, and it is far more
-  // textured (pixel-to-pixel change) than concrete.
-  const Config config = Config::defaults();
-  const BrickClass& green = config.classes[static_cast<std::size_t>(config.classIndex("green"))];
+  // Grass ground: a good part of it passes the teams' green HSV range (BRICKS.md: hue about
+  // 44..89; the detector's own default is narrower), and it is far more textured
+  // (pixel-to-pixel change) than concrete.
+  BrickClass green;
+  green.hsv = {HsvBox{44, 89, 80, 255, 40, 255}};
   double inGreen[2] = {0, 0}, texture[2] = {0, 0};
   for (int g = 0; g < 2; ++g) {
     SceneSpec spec = flatGround(3.0);
