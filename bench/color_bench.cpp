@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "color/color_stage.h"
+#include "io/truth_jsonl.h"
+#include "synth/scene_generator.h"
 #include "tests/color/synthetic_scene.h"
 
 namespace cuboid {
@@ -63,6 +65,37 @@ void BM_ColorStageYuyv(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(candidates);
 }
 
+// The synthetic generator's scenes (src/synth): 8 rendered frames per scene.
+const char* const kSynthScenes[] = {"easy", "medium", "hard", "distractors", "far"};
+
+void BM_ColorStageSynth(benchmark::State& state) {
+  const char* name = kSynthScenes[state.range(0)];
+  const synth::SceneSpec* spec = synth::findScene(name);
+  if (spec == nullptr) {
+    state.SkipWithError("scene not found");
+    return;
+  }
+  synth::SceneGenerator gen(*spec, 2020);
+  std::vector<Image<Rgb8>> frames;
+  Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    frames.emplace_back(kWidth, kHeight);
+    io::TruthFrame truth;
+    if (!gen.render(i, frames.back().view(), depth.view(), truth).isOk()) state.SkipWithError("render failed");
+  }
+  ColorStage stage;
+  if (!stage.configure(Config::defaults(), kWidth, kHeight).isOk()) state.SkipWithError("configure failed");
+  std::size_t i = 0, candidates = 0;
+  for (auto _ : state) {
+    Frame f;
+    f.rgb = frames[i++ % frames.size()].view().asConst();
+    FrameStats stats;
+    candidates += stage.process(f, stats).size();
+  }
+  state.SetLabel(name);
+  state.counters["candidates_per_frame"] = benchmark::Counter(static_cast<double>(candidates) / static_cast<double>(state.iterations()));
+}
+
 // The parts on their own: class labelling, and components on a labelled frame.
 void BM_ClassLabelRgb(benchmark::State& state) {
   ClassTable table;
@@ -101,6 +134,7 @@ void BM_ClassTableConfigure(benchmark::State& state) {
 // Repetitions give the median the issue asks for (reported as *_median).
 BENCHMARK(BM_ColorStageRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ColorStageYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ColorStageSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassLabelRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Components)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassTableConfigure)->Unit(benchmark::kMillisecond)->Iterations(3);
