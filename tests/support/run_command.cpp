@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "test_paths.h"
@@ -48,8 +47,21 @@ CommandResult runCuboid(const std::string& args) {
 }
 
 std::string withoutTimes(const std::string& text) {
-  static const std::regex kMs("\"ms\": [-0-9.eE+]+, ");
-  return std::regex_replace(text, kMs, "");
+  // Removes every `"ms": <number>, ` (no <regex>: GCC 12 warns inside it under sanitizers).
+  static const std::string kKey = "\"ms\": ";
+  std::string out;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t at = text.find(kKey, pos);
+    if (at == std::string::npos) break;
+    std::size_t end = at + kKey.size();
+    while (end < text.size() && std::string("-+.0123456789eE").find(text[end]) != std::string::npos) ++end;
+    if (text.compare(end, 2, ", ") == 0) end += 2;
+    out.append(text, pos, at - pos);
+    pos = end;
+  }
+  out.append(text, pos, std::string::npos);
+  return out;
 }
 
 }  // namespace cuboid::test
