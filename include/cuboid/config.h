@@ -58,7 +58,7 @@ struct GeometryParams {
   float minDepthM = 0.30f;          ///< ROIs nearer than this on average: region only
   float maxDepthM = 8.0f;           ///< depth beyond this is ignored
   float heightToleranceM = 0.03f;   ///< top face may sit this much below k*h (foam, uneven ground)
-  float sizeToleranceFrac = 0.15f;  ///< allowed relative error of measured length and width
+  float sizeToleranceFrac = 0.20f;  ///< allowed relative error of measured length and width
   float sizeToleranceM = 0.03f;     ///< ... plus this absolute error (edges, registration)
   float areaToleranceFrac = 0.35f;  ///< allowed relative error of the outline area vs L x W
   float maxTiltRad = 0.26f;         ///< top face / ROI ground vs ground: max angle (15 deg)
