@@ -600,6 +600,19 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   det.sizeM[1] = widthM;
   det.yawRad = rect.angleRad;
   det.heightM = medianH;
+  // The top face's corners in the colour image, for overlays (not part of the output, so
+  // libm's last bits here cannot make two platforms disagree).
+  {
+    const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
+    for (int k = 0; k < 4; ++k) {
+      const float su = (k == 0 || k == 3) ? -0.5f : 0.5f, sv = k < 2 ? -0.5f : 0.5f;
+      const float a = rect.cx + su * lengthM * ca - sv * widthM * sa;
+      const float b = rect.cy + su * lengthM * sa + sv * widthM * ca;
+      Point3f p{a * e1_[0] + b * e2_[0] + off * nn[0], a * e1_[1] + b * e2_[1] + off * nn[1],
+                a * e1_[2] + b * e2_[2] + off * nn[2]};
+      reg_.depthPointToColor(p, &det.cornersPx[k][0], &det.cornersPx[k][1]);
+    }
+  }
   // Score: 1 for a perfect fit, falling linearly with each relative error.
   const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflate);
   const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflate);
