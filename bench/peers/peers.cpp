@@ -182,49 +182,54 @@ private:
     }
     stats_.add(Counter::Candidates, static_cast<std::uint32_t>(all.size()));
 
-    // Step 3: region voting, largest first. Vote regions as in src/color: a kept candidate
-    // of the same class covers its enlarged box, one of another class its rotated rectangle.
+    // Step 3: region voting, largest first, by the rules of ColorStage (color_stage.h):
+    // every kept candidate votes with its tight rotated rectangle; on a candidate of
+    // another class only when that candidate's box lies wholly inside its box (a fragment);
+    // a kept candidate spanning the frame (a quarter of it, or three borders) never votes.
     std::sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
       return a.areaPx != b.areaPx ? a.areaPx > b.areaPx : a.order < b.order;
     });
-    const std::size_t classes = cfg_.classes.size();
-    coverRoi_.assign(classes, cv::Mat());
-    coverRect_.assign(classes, cv::Mat());
-    for (std::size_t k = 0; k < classes; ++k) {
-      coverRoi_[k] = cv::Mat::zeros(rgb.rows, rgb.cols, CV_8UC1);
-      coverRect_[k] = cv::Mat::zeros(rgb.rows, rgb.cols, CV_8UC1);
-    }
+    auto spansFrame = [&rgb](const Candidate& k) {
+      const int borders = (k.bbox[0] == 0) + (k.bbox[1] == 0) + (k.bbox[2] == rgb.cols - 1) + (k.bbox[3] == rgb.rows - 1);
+      return borders >= 3 || k.areaPx * 4 > static_cast<double>(rgb.cols) * rgb.rows;
+    };
     std::vector<Candidate> kept;
     for (Candidate& c : all) {
       const cv::Rect br(c.bbox[0], c.bbox[1], c.bbox[2] - c.bbox[0] + 1, c.bbox[3] - c.bbox[1] + 1);
-      cv::Mat own = cv::Mat::zeros(br.height, br.width, CV_8UC1);
-      const std::vector<std::vector<cv::Point>> one{c.contour};
-      cv::drawContours(own, one, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), INT_MAX,
-                       cv::Point(-br.x, -br.y));
-      cv::compare(labels_(br), c.classId + 1, classMask_, cv::CMP_EQ);
-      cv::bitwise_and(own, classMask_, own);  // the region's own pixels (not its holes)
-      cv::Mat cover = coverRoi_[static_cast<std::size_t>(c.classId)](br).clone();
-      for (std::size_t k = 0; k < classes; ++k) {
-        if (static_cast<int>(k) != c.classId) cover |= coverRect_[k](br);
+      cv::Mat cover = cv::Mat::zeros(br.height, br.width, CV_8UC1);
+      bool any = false;
+      for (const Candidate& k : kept) {
+        if (spansFrame(k)) continue;
+        if (k.classId != c.classId &&
+            (c.bbox[0] < k.bbox[0] || c.bbox[1] < k.bbox[1] || c.bbox[2] > k.bbox[2] || c.bbox[3] > k.bbox[3]))
+          continue;
+        if ((br & cv::Rect(k.bbox[0], k.bbox[1], k.bbox[2] - k.bbox[0] + 1, k.bbox[3] - k.bbox[1] + 1)).empty()) continue;
+        cv::Point2f corners[4];
+        k.rect.points(corners);
+        std::vector<cv::Point> quad;
+        for (const cv::Point2f& q : corners) quad.emplace_back(cvRound(q.x) - br.x, cvRound(q.y) - br.y);
+        cv::fillConvexPoly(cover, quad, cv::Scalar(255));
+        any = true;
       }
-      cv::bitwise_and(own, cover, cover);
-      const int ownPx = cv::countNonZero(own);
-      const int covered = cv::countNonZero(cover);
-      if (static_cast<double>(covered) > static_cast<double>(cfg_.color.voteMaxOverlap) * ownPx) {
-        stats_.add(Counter::VotedOut);
-        continue;
+      if (any) {
+        cv::Mat own = cv::Mat::zeros(br.height, br.width, CV_8UC1);
+        const std::vector<std::vector<cv::Point>> one{c.contour};
+        cv::drawContours(own, one, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), INT_MAX,
+                         cv::Point(-br.x, -br.y));
+        cv::compare(labels_(br), c.classId + 1, classMask_, cv::CMP_EQ);
+        cv::bitwise_and(own, classMask_, own);  // the region's own pixels (not its holes)
+        const int ownPx = cv::countNonZero(own);
+        cv::bitwise_and(own, cover, cover);
+        const int covered = cv::countNonZero(cover);
+        if (static_cast<double>(covered) > static_cast<double>(cfg_.color.voteMaxOverlap) * ownPx) {
+          stats_.add(Counter::VotedOut);
+          continue;
+        }
       }
       if (static_cast<int>(kept.size()) >= cfg_.capacities.maxCandidates) {
         stats_.add(Counter::DroppedRegions);
         continue;
       }
-      const std::size_t k = static_cast<std::size_t>(c.classId);
-      cv::rectangle(coverRoi_[k], cv::Point(c.roi[0], c.roi[1]), cv::Point(c.roi[2], c.roi[3]), cv::Scalar(255), cv::FILLED);
-      cv::Point2f corners[4];
-      c.rect.points(corners);
-      std::vector<cv::Point> quad;
-      for (const cv::Point2f& q : corners) quad.emplace_back(cvRound(q.x), cvRound(q.y));
-      cv::fillConvexPoly(coverRect_[k], quad, cv::Scalar(255));
       kept.push_back(std::move(c));
     }
     return kept;
@@ -280,6 +285,14 @@ private:
   // The frame's ground: the largest plane of every groundSampleStride-th pixel, kept only
   // if it holds 15% of them (GeometryStage::beginFrame's rule). Done once per frame, and
   // only when a candidate needs it.
+  // A plane of the ROI that is the frame's ground seen locally: parallel within maxTiltRad
+  // and its centroid on the frame ground within groundMatchM + noise.
+  bool matchesFrameGround(const Plane& p, const Eigen::Vector3f& centroid) const {
+    if (std::fabs(p.n.dot(frameGround_.n)) < std::cos(g_.maxTiltRad)) return false;
+    const float tol = g_.groundMatchM + g_.noiseSigmas * sigmaAt(centroid.z());
+    return std::fabs(frameGround_.n.dot(centroid) + frameGround_.d) <= tol;
+  }
+
   void frameGround() {
     frameGroundDone_ = true;
     const int s = g_.groundSampleStride;
@@ -421,6 +434,9 @@ private:
         if (!used[static_cast<std::size_t>(i)]) next->push_back(i);
       }
       remaining = next;
+      // As GeometryStage: with a frame ground, stop at the first plane that is that ground
+      // seen locally (only the ground is needed; the rest are side faces and clutter).
+      if (frameGroundValid_ && matchesFrameGround(pl, cen)) break;
     }
 
     // Step 7: the ground, by the rules of GeometryStage::chooseGround.
@@ -430,10 +446,7 @@ private:
     if (frameGroundValid_) {
       int best = -1;
       for (std::size_t i = 0; i < planes.size(); ++i) {
-        if (!parallel(planes[i], frameGround_)) continue;
-        const Eigen::Vector3f& cc = centroids[i];
-        const float tol = g_.groundMatchM + g_.noiseSigmas * sigmaAt(cc.z());
-        if (std::fabs(frameGround_.n.dot(cc) + frameGround_.d) > tol) continue;
+        if (!matchesFrameGround(planes[i], centroids[i])) continue;
         if (best < 0 || inlierCounts[i] > inlierCounts[static_cast<std::size_t>(best)]) best = static_cast<int>(i);
       }
       if (best >= 0) {
@@ -468,7 +481,7 @@ private:
       const pcl::PointXYZ& p = (*cloud)[i];
       const float h = ground.dist(p);
       heights[i] = h;
-      const auto k = static_cast<int>(std::lround(h / dims.heightM));
+      const auto k = static_cast<int>(h / dims.heightM + 0.5f);  // negative heights -> 0
       if (k < 1 || k > g_.maxStackLevels) continue;
       const float noise = g_.noiseSigmas * sigmaAt(p.z);
       const float kh = static_cast<float>(k) * dims.heightM;
@@ -562,12 +575,25 @@ private:
       stats_.add(Counter::RejectedHeight);
       return false;
     }
-    // 10c: outline in ground coordinates: pcl::ConvexHull (2-D) area, cv::minAreaRect.
+    // 10c: outline in ground coordinates. pcl::ConvexHull (2-D) gives the hull and its area
+    // (pcl::calculatePolygonArea), cv::minAreaRect of the hull the orientation; the extents
+    // are quantiles of the points along those axes with the noise-blur correction, as in
+    // GeometryStage (robust to the few points noise pushes outwards). Only points near the
+    // top's height enter the outline (side-face points would widen slanted views).
     pcl::PointCloud<pcl::PointXYZ>::Ptr flat(new pcl::PointCloud<pcl::PointXYZ>);
     flat->reserve(count);
     for (const pcl::index_t i : members) {
-      const Eigen::Vector3f p = cloud[static_cast<std::size_t>(i)].getVector3fMap();
-      flat->push_back(pcl::PointXYZ(e1.dot(p), e2.dot(p), 0.0f));
+      const auto ui = static_cast<std::size_t>(i);
+      const Eigen::Vector3f p = cloud[ui].getVector3fMap();
+      if (heights[ui] >= medianH - 0.5f * g_.heightToleranceM - sigmaAt(p.z()))
+        flat->push_back(pcl::PointXYZ(e1.dot(p), e2.dot(p), 0.0f));
+    }
+    if (flat->size() < static_cast<std::size_t>(g_.minClusterPoints)) {
+      flat->clear();
+      for (const pcl::index_t i : members) {
+        const Eigen::Vector3f p = cloud[static_cast<std::size_t>(i)].getVector3fMap();
+        flat->push_back(pcl::PointXYZ(e1.dot(p), e2.dot(p), 0.0f));
+      }
     }
     pcl::ConvexHull<pcl::PointXYZ> hull;
     hull.setDimension(2);
@@ -581,16 +607,52 @@ private:
     std::vector<cv::Point2f> hull2;
     for (const pcl::PointXYZ& p : hullPts) hull2.emplace_back(p.x, p.y);
     const cv::RotatedRect rr = cv::minAreaRect(hull2);
-    const float rl = std::max(rr.size.width, rr.size.height), rw = std::min(rr.size.width, rr.size.height);
     float angle = (rr.size.width >= rr.size.height ? rr.angle : rr.angle + 90.0f) * static_cast<float>(CV_PI / 180.0);
     while (angle > static_cast<float>(CV_PI / 2)) angle -= static_cast<float>(CV_PI);
     while (angle <= -static_cast<float>(CV_PI / 2)) angle += static_cast<float>(CV_PI);
+    const float ux = std::cos(angle), uy = std::sin(angle);
+    const std::size_t fn = flat->size();
+    const float q = std::max(0.01f, 2.0f / static_cast<float>(fn));
+    const auto lo = static_cast<std::size_t>(q * static_cast<float>(fn - 1));
+    const std::size_t hi = fn - 1 - lo;
+    float ext[2][2];
+    std::vector<float> proj(fn);
+    for (int axis = 0; axis < 2; ++axis) {
+      for (std::size_t j = 0; j < fn; ++j) {
+        const pcl::PointXYZ& p = (*flat)[j];
+        proj[j] = axis == 0 ? p.x * ux + p.y * uy : -p.x * uy + p.y * ux;
+      }
+      std::nth_element(proj.begin(), proj.begin() + static_cast<std::ptrdiff_t>(lo), proj.end());
+      ext[axis][0] = proj[lo];
+      std::nth_element(proj.begin(), proj.begin() + static_cast<std::ptrdiff_t>(hi), proj.end());
+      ext[axis][1] = proj[hi];
+    }
+    // Noise moves a point along its viewing ray, blurring each edge by sigma * |c.a| / c.z
+    // (c = the cluster's direction, a = the axis); the 1% quantile sits ~0.9 sigma out.
+    Eigen::Vector3f dirSum = Eigen::Vector3f::Zero();
+    for (const pcl::index_t i : members) dirSum += cloud[static_cast<std::size_t>(i)].getVector3fMap();
+    float blur[2];
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Vector3f a = axis == 0 ? Eigen::Vector3f(ux * e1 + uy * e2) : Eigen::Vector3f(-uy * e1 + ux * e2);
+      blur[axis] = 2.0f * 0.9f * sigma * std::fabs(a.dot(dirSum)) / dirSum.z();
+    }
+    const float scale = 1.0f / (1.0f - 2.0f * q);
+    float rl = std::max(0.0f, (ext[0][1] - ext[0][0]) * scale - blur[0]);
+    float rw = std::max(0.0f, (ext[1][1] - ext[1][0]) * scale - blur[1]);
+    if (rw > rl) {  // after the correction the length is again the longer extent
+      std::swap(rl, rw);
+      angle += static_cast<float>(CV_PI / 2);
+      if (angle > static_cast<float>(CV_PI / 2)) angle -= static_cast<float>(CV_PI);
+    }
+    const float mu = 0.5f * (ext[0][0] + ext[0][1]), mv = 0.5f * (ext[1][0] + ext[1][1]);
+    const cv::Point2f centre2(mu * ux - mv * uy, mu * uy + mv * ux);
     const float g = static_cast<float>(stride) * zc / static_cast<float>(calib_.depth.fx);
     const float lengthM = rl + g, widthM = rw + g;
-    const float area = pcl::calculatePolygonArea(hullPts) + 0.5f * g * 2.0f * (rl + rw) + g * g;
-    const float inflate = 2.0f * g_.noiseSigmas * sigma;
-    const float tolL = g_.sizeToleranceFrac * dims.lengthM + g_.sizeToleranceM + g;
-    const float tolW = g_.sizeToleranceFrac * dims.widthM + g_.sizeToleranceM + g;
+    const float area = pcl::calculatePolygonArea(hullPts) + g * (rl + rw) + g * g;
+    const float inflate = sigma;
+    const float hullInflate = g_.noiseSigmas * sigma;
+    const float tolL = g_.sizeToleranceFrac * dims.lengthM + g_.sizeToleranceM;
+    const float tolW = g_.sizeToleranceFrac * dims.widthM + g_.sizeToleranceM;
     if (lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate || widthM < dims.widthM - tolW ||
         widthM > dims.widthM + tolW + inflate) {
       stats_.add(Counter::RejectedArea);
@@ -598,7 +660,7 @@ private:
     }
     const float nominal = dims.lengthM * dims.widthM;
     if (area < nominal * (1 - g_.areaToleranceFrac) ||
-        area > nominal * (1 + g_.areaToleranceFrac) + inflate * (dims.lengthM + dims.widthM)) {
+        area > nominal * (1 + g_.areaToleranceFrac) + 2.0f * hullInflate * (dims.lengthM + dims.widthM)) {
       stats_.add(Counter::RejectedArea);
       return false;
     }
@@ -606,7 +668,9 @@ private:
     {
       Eigen::Matrix3f cov;
       Eigen::Vector4f centroid;
-      if (pcl::computeMeanAndCovarianceMatrix(cloud, members, cov, centroid) >= 3) {
+      // Only where the noise is small against the face (else the noise tilts the normal).
+      const bool reliable = g_.noiseSigmas * sigma < 0.25f * widthM;
+      if (reliable && pcl::computeMeanAndCovarianceMatrix(cloud, members, cov, centroid) >= 3) {
         float eigenvalue = 0;
         Eigen::Vector3f normal;
         pcl::eigen33(cov, eigenvalue, normal);
@@ -621,7 +685,7 @@ private:
     // 10e: the detection at the rectangle centre and the measured height.
     Detection det;
     det.classId = c.classId;
-    const Eigen::Vector3f centre = rr.center.x * e1 + rr.center.y * e2 + (medianH - ground.d) * ground.n;
+    const Eigen::Vector3f centre = centre2.x * e1 + centre2.y * e2 + (medianH - ground.d) * ground.n;
     for (int a = 0; a < 3; ++a) det.centerM[a] = centre[a];
     const cv::Point2f px = toColor(pcl::PointXYZ(centre.x(), centre.y(), centre.z()));
     det.pixel[0] = px.x;
@@ -663,7 +727,6 @@ private:
   cuboid::Extrinsics colorToDepth_;
   std::vector<const char*> names_;
   cv::Mat hsv_, labels_, taken_, mask_, tmp_, classMask_, depth_;
-  std::vector<cv::Mat> coverRoi_, coverRect_;
   Plane frameGround_;
   bool frameGroundDone_ = false, frameGroundValid_ = false;
 };
