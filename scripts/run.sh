@@ -10,4 +10,4 @@ mkdir -p build
 cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release >build/release.configure.log 2>&1 ||
   { cat build/release.configure.log; exit 1; }
 cmake --build build/release -j"$(nproc 2>/dev/null || echo 2)" >&2
-exec build/release/cuboid detect "$@"
+exec build/release/src/app/cuboid detect "$@"
