@@ -206,7 +206,7 @@ int runEval(int argc, char** argv) {
       std::printf("%s{\"truth\": \"%s\", \"detected\": \"%s\", \"count\": %zu}", i ? ", " : "",
                   score.confusions[i].truth.c_str(), score.confusions[i].detected.c_str(), score.confusions[i].count);
     }
-    std::printf("], \"ms_median\": %.4f, \"ms_p99\": %.4f}\n", medianMs, p99Ms);
+    std::printf("], \"median_ms\": %.4f, \"p99_ms\": %.4f}\n", medianMs, p99Ms);
   } else {
     std::printf("cuboid eval: %zu recording(s), %zu frames (%zu skipped)\n\n", recordings.size(), score.frames, skipped);
     std::printf("  %-10s %7s %8s %8s %6s %10s %9s %8s %8s\n", "", "visible", "correct", "drifted", "false", "precision",
