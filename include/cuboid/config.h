@@ -64,6 +64,9 @@ struct GeometryParams {
   float maxTiltRad = 0.26f;         ///< top face / ROI ground vs ground: max angle (15 deg)
   float groundMatchM = 0.06f;       ///< ROI plane within this of the frame ground = ground
   int maxStackLevels = 3;           ///< brick on brick: heights h, 2h, ... up to this
+  float silhouetteNoiseRatio = 1.5f;  ///< noiseSigmas x depth noise above this many brick
+                                      ///< heights: centre from the whole silhouette (see README)
+  int maxSplitBricks = 3;           ///< an oversized top may be this many touching bricks (1: off)
   int roiPointStride = 1;           ///< smallest stride over depth pixels inside an ROI
   int roiTargetPoints = 3000;       ///< the ROI stride is raised until at most this many cells
   int groundSampleStride = 8;       ///< whole-frame ground estimate: every n-th pixel

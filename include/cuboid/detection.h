@@ -34,6 +34,7 @@ enum class Counter : int {
   RejectedArea,           ///< clusters whose outline does not fit the class's L x W
   RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
+  SplitClusters,          ///< oversized clusters split into touching same-colour bricks
   // Output.
   BadFrameSize,           ///< frames whose images do not have the calibration's sizes
   DuplicateDetections,    ///< detections merged because two candidates confirmed one top

@@ -64,6 +64,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   flat_.init(roiCap);
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
+  scratch2_.init(roiCap);
   planes_.init(static_cast<std::size_t>(maxPlanes_));
   planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
   planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
@@ -394,12 +395,12 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
-    testCluster(request, b, e, out, stats, &confirmed);
+    testCluster(request, b, e, /*strip=*/false, out, stats, &confirmed);
   }
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
 }
 
-void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end,
+void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, bool strip,
                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   const CameraCalibration& calib = reg_.calibration();
   const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
@@ -476,6 +477,8 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // convexHull sorts flat_ in place; the quantiles below do not need the original order.
   const std::size_t hn = convexHull(flat_.span(), Span<Point2f>(hull_.data(), hull_.capacity()));
   OrientedRect rect;
+  bool silhouette = false;
+  float outline[2] = {0, 0};  // the outline's centre in ground coordinates (e1, e2)
   const bool haveRect = minAreaRect(Span<const Point2f>(hull_.data(), hn), &rect);
   const float hullArea = polygonArea(Span<const Point2f>(hull_.data(), hn));
   if (haveRect) {
@@ -517,6 +520,49 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     rect.widthM = std::max(0.0f, (ext[1][1] - ext[1][0]) * scale - blur[1]);
     rect.cx = mu * ux - mv * uy;
     rect.cy = mu * uy + mv * ux;
+    outline[0] = rect.cx;
+    outline[1] = rect.cy;
+    // Far away the noise band admits the visible side faces as well (they are the brick's
+    // colour, and depth no longer tells them from the top), and they lie on the camera's
+    // side of the top: the outline's midpoint then drifts towards the camera by a growing
+    // share of the range. The whole silhouette of a box, though, is centred on the image of
+    // the box's centre (a box is point-symmetric, and over a brick's extent the view is
+    // nearly affine), so there the centre comes from the points' viewing rays met with the
+    // plane half a brick below the top, and the depth noise leaves it alone.
+    silhouette = params_.noiseSigmas * sigma > params_.silhouetteNoiseRatio * dims.heightM;
+    if (silhouette) {
+      const float mid = kh - 0.5f * dims.heightM;
+      scratch_.clear();
+      scratch2_.clear();
+      for (std::size_t k = begin; k < end; ++k) {
+        const Point3f& p = points_[order_[k]];
+        // The ray through p is p / p.z; it meets {x : n.x + d = mid} at t (p / p.z).
+        const float den = (ground_.n[0] * p.x + ground_.n[1] * p.y + ground_.n[2] * p.z) / p.z;
+        if (!(std::fabs(den) > 1e-6f)) continue;
+        const float t = (mid - ground_.d) / den / p.z;
+        const Point3f r{t * p.x, t * p.y, t * p.z};
+        const float a = dot3(e1_, r), b = dot3(e2_, r);
+        scratch_.push(a * ux + b * uy);
+        scratch2_.push(-a * uy + b * ux);
+      }
+      const std::size_t sn = scratch_.size();
+      if (sn >= static_cast<std::size_t>(params_.minClusterPoints)) {
+        const auto slo = static_cast<std::size_t>(q * static_cast<float>(sn - 1));
+        const std::size_t shi = sn - 1 - slo;
+        float m[2];
+        for (int axis = 0; axis < 2; ++axis) {
+          float* v = axis == 0 ? scratch_.data() : scratch2_.data();
+          std::nth_element(v, v + slo, v + sn);
+          const float vlo = v[slo];
+          std::nth_element(v, v + shi, v + sn);
+          m[axis] = 0.5f * (vlo + v[shi]);
+        }
+        rect.cx = m[0] * ux - m[1] * uy;
+        rect.cy = m[0] * uy + m[1] * ux;
+      } else {
+        silhouette = false;
+      }
+    }
     // The hull's long side can be the noise-inflated one; after the correction the
     // length is again the longer extent.
     if (rect.widthM > rect.lengthM) {
@@ -546,13 +592,65 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
   // about one sigma, the hull area by noiseSigmas sigma on every side.
-  const float inflate = sigma;
+  // A strip cut from a larger cluster (step 10c') must fit the brick twice as tightly: the
+  // cut itself is a guess, and a wrong one leaves an outline that is only nearly a brick.
+  const float tight = strip ? 0.5f : 1.0f;
+  const float inflate = tight * sigma;
   const float hullInflate = params_.noiseSigmas * sigma;
   // (g is already in the measurement; adding it here again would only widen the gate.)
-  const float tolL = params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM;
-  const float tolW = params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM;
+  const float tolL = tight * (params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM);
+  const float tolW = tight * (params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM);
+  const bool allowSplit = !strip && params_.maxSplitBricks > 1;
   if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
       widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflate) {
+    // Step 10c': bricks laid side by side (or end to end) touch within the clustering
+    // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
+    // cluster is cut into that many equal strips, and each strip must pass every test on
+    // its own, so a wrong-size box still fails (its strips are not brick tops).
+    const int partsGuess = std::max(1, static_cast<int>(std::lround(area / (dims.lengthM * dims.widthM))));
+    // Only where depth still tells a top from its sides: in the silhouette regime a cut
+    // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
+    if (allowSplit && haveRect && partsGuess >= 2 && !silhouette) {
+      const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
+      // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
+      const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
+      const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;
+      // The outline's area must be that many bricks' as well (within half the area
+      // tolerance); a blob of grass or a large plate is not.
+      const float nominalArea = dims.lengthM * dims.widthM;
+      auto areaFits = [&](int parts) {
+        const float lo = static_cast<float>(parts) * nominalArea * (1 - 0.5f * params_.areaToleranceFrac);
+        const float hi = static_cast<float>(parts) * nominalArea * (1 + 0.5f * params_.areaToleranceFrac) +
+                         2.0f * params_.noiseSigmas * sigma * (lengthM + widthM);
+        return area >= lo && area <= hi;
+      };
+      // And the cut side must be within 10% of that many bricks (a 1.5-brick box is not
+      // two), noise or not: beyond that a box of another size is as likely as the bricks.
+      auto multipleFits = [&](float measured, int parts, float brick) {
+        return std::fabs(measured - static_cast<float>(parts) * brick) <= 0.1f * static_cast<float>(parts) * brick;
+      };
+      // Try both rectangle axes as the cut direction: bricks side by side are m widths
+      // across and a brick long the other way (shifted against each other by up to about
+      // half a length), bricks end to end are m lengths along and a width across.
+      const float axes[2][2] = {{ca, sa}, {-sa, ca}};
+      const float extent[2] = {lengthM, widthM}, lowEdge[2] = {loL, loW};
+      for (int axis = 0; axis < 2; ++axis) {
+        const float e = extent[axis], other = extent[1 - axis];
+        for (int sideBySide = 1; sideBySide >= 0; --sideBySide) {
+          const float brick = sideBySide ? dims.widthM : dims.lengthM;
+          const float otherBrick = sideBySide ? dims.lengthM : dims.widthM;
+          const float otherTol = sideBySide ? tolL : tolW;
+          const float otherMax = (sideBySide ? 1.6f * otherBrick : otherBrick) + otherTol + inflate;
+          const int parts = static_cast<int>(std::lround(e / brick));
+          if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) || !multipleFits(e, parts, brick) ||
+              other < otherBrick - otherTol || other > otherMax)
+            continue;
+          if (splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
+                           e / static_cast<float>(parts), parts, out, stats, confirmed))
+            return;
+        }
+      }
+    }
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Size);
     return;
@@ -590,7 +688,10 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   Detection det;
   det.classId = request.classId;
   const float* nn = ground_.n;
-  const float off = medianH - ground_.d;  // point = -d n + a e1 + b e2 + h n
+  // The silhouette centre lies at the class's top height (the measured median there is
+  // pulled down by the side faces in the cluster).
+  const float topH = silhouette ? kh : medianH;
+  const float off = topH - ground_.d;  // point = -d n + a e1 + b e2 + h n
   for (int a = 0; a < 3; ++a) det.centerM[a] = rect.cx * e1_[a] + rect.cy * e2_[a] + off * nn[a];
   float cu = 0, cv = 0;
   reg_.depthPointToColor(Point3f{det.centerM[0], det.centerM[1], det.centerM[2]}, &cu, &cv);
@@ -621,6 +722,44 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   verdict(ClusterVerdict::Accepted);
   *confirmed = true;
   if (!out.push(det)) stats.add(Counter::DroppedDetections);
+}
+
+bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,
+                                 float lo, float step, int parts, FixedVector<Detection>& out, FrameStats& stats,
+                                 bool* confirmed) {
+  if (!(step > 0) || parts < 2) return false;
+  stats.add(Counter::SplitClusters);
+  // A point's strip: its ground coordinate along (ux, uy), from the outline's lower edge.
+  // Points within `seam` of a cut belong to neither strip: where the bricks are shifted
+  // against each other, or the cut is a little off, they would be a sliver of the
+  // neighbour that lengthens the strip's outline and moves its centre.
+  const float seam = std::min(0.02f, 0.15f * step);
+  auto strip = [&](std::uint32_t i) {
+    const Point3f& p = points_[i];
+    const float c = (dot3(e1_, p) * ux + dot3(e2_, p) * uy - lo) / step;
+    int s = static_cast<int>(std::floor(c));
+    s = s < 0 ? 0 : (s >= parts ? parts - 1 : s);
+    const float into = (c - static_cast<float>(s)) * step;  // metres into strip s
+    if ((s > 0 && into < seam) || (s + 1 < parts && into > step - seam)) return -1;
+    return s;
+  };
+  // Group order_[begin, end) strip by strip (a partition pass per strip: parts <= 8; the
+  // unstable std::partition, because the stable one may allocate), then
+  // test each strip as a cluster of its own, without splitting again.
+  const std::size_t before = out.size();
+  const bool wasConfirmed = *confirmed;
+  std::uint32_t* first = order_.data() + begin;
+  std::uint32_t* const last = order_.data() + end;
+  for (int s = 0; s < parts; ++s) {
+    std::uint32_t* mid = s + 1 < parts ? std::partition(first, last, [&](std::uint32_t i) { return strip(i) == s; }) : last;
+    const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
+    if (e - b >= static_cast<std::size_t>(params_.minClusterPoints))
+      testCluster(request, b, e, /*strip=*/true, out, stats, confirmed);
+    first = mid;
+  }
+  if (out.size() > before) return true;
+  *confirmed = wasConfirmed;
+  return false;
 }
 
 }  // namespace cuboid

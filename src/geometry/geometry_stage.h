@@ -105,8 +105,14 @@ private:
   RansacParams ransacParams() const;
   bool matchesFrameGround(std::size_t planeIndex) const;
   bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
-  void testCluster(const RoiRequest& request, std::size_t begin, std::size_t end,
+  // Tests order_[begin, end) as one brick top; an oversized one may be split (once) into
+  // touching bricks of the class, each tested again as a `strip` (with tighter limits).
+  void testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, bool strip,
                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+  // Splits order_[begin, end) into `parts` equal strips across the rectangle axis (ux, uy)
+  // (from `lo`, strip width `step`, metres in ground coordinates) and tests each strip.
+  bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
+                    float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
   bool configured_ = false;
   GeometryParams params_;
@@ -133,6 +139,7 @@ private:
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
+  FixedVector<float> scratch2_;
   FixedVector<Plane> planes_;
   FixedVector<Point3f> planeCentroids_;
   FixedVector<int> planeInliers_;

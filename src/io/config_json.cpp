@@ -52,6 +52,8 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxTiltRad),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, groundMatchM),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxStackLevels),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, silhouetteNoiseRatio),
+    CUBOID_CONFIG_FIELD(GeometryParams, Int, maxSplitBricks),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, roiPointStride),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, roiTargetPoints),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, groundSampleStride),

@@ -209,9 +209,10 @@ void expectAccuracy(const char* scene, std::uint64_t seed, int count, double min
 }
 
 TEST(DetectorAccuracy, EasyScenes) { expectAccuracy("easy", 101, 6, 1.0, 0.95, 0.02); }
-// The medium floor is below the 95 % target: two crossed or stacked bricks of which one
-// occludes the other still defeat the clustering (see the issue notes); it guards what we have.
-TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.70, 0.02); }
+// The medium floor is below the 95 % target: touching bricks cut at a wrong seam and bricks
+// that occlude each other still defeat the clustering (see the issue notes). It guards what
+// we have: 24 of 30 since the split of touching same-colour bricks (22 of 30 before).
+TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.78, 0.02); }
 TEST(DetectorAccuracy, CloseScenes) { expectAccuracy("close", 103, 6, 1.0, 0.90, 0.02); }
 
 }  // namespace

@@ -362,6 +362,113 @@ TEST(GeometryStage, ClassMapSplitsTouchingBricksOfTwoColours) {
   EXPECT_NE(wrongColour.outcome, RoiOutcome::Confirmed);
 }
 
+// Two bricks of one colour laid side by side (2 mm apart, the second shifted along its
+// length) come as one cluster twice a brick wide; it must be cut into the two bricks.
+TEST(GeometryStage, SplitsTouchingBricksOfOneColour) {
+  for (const float shift : {0.0f, 0.06f}) {
+    for (const bool useMap : {false, true}) {
+      SynthScene scene;
+      scene.cameraHeightM = 1.6f;
+      scene.pitchRad = 1.1f;
+      SynthBox left, right;
+      left.yawRad = right.yawRad = 0.3f;
+      const float c = std::cos(0.3f), s = std::sin(0.3f), off = 0.5f * (0.20f + 0.002f);
+      left.a = s * off;
+      left.b = scene.axisB() - c * off;
+      right.a = -s * off + c * shift;
+      right.b = scene.axisB() + c * off + s * shift;
+      scene.boxes = {left, right};
+      Image<std::uint16_t> depth;
+      scene.renderDepth(depth);
+      Image<std::uint8_t> classMap;
+      scene.renderClassMap(classMap);
+      GeometryStage stage;
+      ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
+      FrameStats stats;
+      FixedVector<Detection> out(8);
+      stage.beginFrame(depth.view().asConst(), stats);
+      RoiRequest req;
+      req.classId = 0;
+      int a[4], b[4];
+      scene.colorRoi(0, a);
+      scene.colorRoi(1, b);
+      req.colorRoi[0] = std::min(a[0], b[0]);
+      req.colorRoi[1] = std::min(a[1], b[1]);
+      req.colorRoi[2] = std::max(a[2], b[2]);
+      req.colorRoi[3] = std::max(a[3], b[3]);
+      if (useMap) req.classMap = classMap.view().asConst();
+      const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
+      const RoiDebug dbg = stage.lastRoi();
+      ASSERT_EQ(outcome, RoiOutcome::Confirmed) << "shift " << shift << " map " << useMap << ": cluster 0 measured "
+                                                << dbg.lengthM[0] << " x " << dbg.widthM[0] << " h " << dbg.heightM[0]
+                                                << ", verdict " << static_cast<int>(dbg.verdicts[0]) << ", "
+                                                << dbg.clustersTested << " clusters tested";
+      ASSERT_EQ(out.size(), 2u) << "shift " << shift << " map " << useMap;
+      EXPECT_GE(stats.get(Counter::SplitClusters), 1u);
+      for (std::size_t i = 0; i < 2; ++i) {
+        float best = 1e9f;
+        for (const Detection& d : out) best = std::min(best, distance(d.centerM, scene.topCenter(i)));
+        EXPECT_LT(best, 0.03f) << "brick " << i << " shift " << shift << " map " << useMap;
+      }
+      // With splitting off, the pair is one oversized top and nothing is confirmed.
+      Config off1 = Config::defaults();
+      off1.geometry.maxSplitBricks = 1;
+      GeometryStage single;
+      ASSERT_TRUE(single.configure(off1, scene.calib).isOk());
+      FixedVector<Detection> none(8);
+      single.beginFrame(depth.view().asConst(), stats);
+      EXPECT_NE(single.verify(req, depth.view().asConst(), none, stats), RoiOutcome::Confirmed);
+    }
+  }
+}
+
+// Far away the noise band takes in the bricks' side faces, which lie on the camera's side
+// of the top, and the outline's centre drifts towards the camera. The silhouette centre
+// (geometry.silhouetteNoiseRatio) must remove that drift for drone-like views (55-70 deg
+// down, about 6 m range): mean error along the viewing ray over yaws and seeds. Very
+// oblique views (under 40 deg down) are not held to it: there the silhouette centre
+// overshoots by 3-6 cm (see README, "Known limits").
+double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* confirmed) {
+  double sumAlong = 0;
+  *confirmed = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox box;
+    box.classId = 1;
+    box.lengthM = 0.6f;
+    box.yawRad = -1.4f + 0.4f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(cameraHeight, pitch, box);
+    scene.seed = static_cast<std::uint64_t>(300 + k);
+    Config cfg = Config::defaults();
+    if (!silhouette) cfg.geometry.silhouetteNoiseRatio = 1000;
+    const RoiRun run = runScene(scene, 0, -1, true, cfg);
+    if (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1) continue;
+    ++*confirmed;
+    const Point3f t = scene.topCenter(0);
+    const float r = std::sqrt(t.x * t.x + t.y * t.y + t.z * t.z);
+    const float* c = run.detections[0].centerM;
+    sumAlong += static_cast<double>(((c[0] - t.x) * t.x + (c[1] - t.y) * t.y + (c[2] - t.z) * t.z) / r);
+  }
+  return *confirmed > 0 ? sumAlong / *confirmed : 0.0;
+}
+
+TEST(GeometryStage, FarCentreHasNoRangeBias) {
+  const struct {
+    float height, pitch;
+  } views[] = {{5.0f, 1.0f}, {5.5f, 1.2f}};
+  for (const auto& v : views) {
+    int on = 0, off = 0;
+    const double withSilhouette = meanErrorAlongRay(v.height, v.pitch, true, &on);
+    const double without = meanErrorAlongRay(v.height, v.pitch, false, &off);
+    std::printf("[ far bias ] camera %.1f m, pitch %.1f: along-ray error %+.4f m (outline centre: %+.4f m)\n",
+                static_cast<double>(v.height), static_cast<double>(v.pitch), withSilhouette, without);
+    ASSERT_GE(on, 6);
+    ASSERT_GE(off, 6);
+    EXPECT_LT(std::fabs(withSilhouette), 0.02);
+    // The scene does exercise the drift the silhouette removes.
+    EXPECT_LT(without, -0.025);
+  }
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
