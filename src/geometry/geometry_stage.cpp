@@ -43,6 +43,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   CUBOID_TRY(validateCalibration(calib));
   params_ = config.geometry;
   cosMaxTilt_ = std::cos(params_.maxTiltRad);
+  cosGroundTilt_ = std::cos(params_.groundMatchTiltRad);
   maxPlanes_ = config.capacities.maxPlanes < 250 ? config.capacities.maxPlanes : 250;
   maxClusters_ = config.capacities.maxClusters;
   classes_.clear();
@@ -130,7 +131,10 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
 bool GeometryStage::matchesFrameGround(std::size_t i) const {
   const Plane& p = planes_[i];
   const float c = std::fabs(p.n[0] * frameGround_.n[0] + p.n[1] * frameGround_.n[1] + p.n[2] * frameGround_.n[2]);
-  if (c < cosMaxTilt_) return false;
+  // Tighter than the top's tilt limit: a plane through the ground on one side and brick
+  // tops on the other can hold the most points of a small ROI, and tilted by a few degrees
+  // it still passed as the ground, putting the tops 5 cm too high or low.
+  if (c < cosGroundTilt_) return false;
   const Point3f& centroid = planeCentroids_[i];
   const float tol = params_.groundMatchM + params_.noiseSigmas * sigmaAt(centroid.z);
   return std::fabs(frameGround_.signedDistance(centroid)) <= tol;
@@ -151,7 +155,13 @@ bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats
       if (best < 0 || planeInliers_[i] > planeInliers_[static_cast<std::size_t>(best)]) best = static_cast<int>(i);
     }
     if (best >= 0) {
-      *ground = planes_[static_cast<std::size_t>(best)];
+      // The local plane gives the ground's height here; its normal comes from the frame
+      // ground. Within the match angle a small ROI's normal differs mostly by its own noise
+      // (several degrees at 5 m), and a tilted ground moves every height and, through the
+      // rays of step 10c, the far centres.
+      const Point3f& c = planeCentroids_[static_cast<std::size_t>(best)];
+      for (int a = 0; a < 3; ++a) ground->n[a] = frameGround_.n[a];
+      ground->d = -(frameGround_.n[0] * c.x + frameGround_.n[1] * c.y + frameGround_.n[2] * c.z);
       *source = GroundSource::Roi;
     } else {
       *ground = frameGround_;

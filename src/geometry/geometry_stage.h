@@ -117,6 +117,7 @@ private:
   bool configured_ = false;
   GeometryParams params_;
   float cosMaxTilt_ = 1;
+  float cosGroundTilt_ = 1;
   int maxPlanes_ = 4;
   int maxClusters_ = 32;
   std::vector<ClassDims> classes_;  // sized in configure(), read-only afterwards

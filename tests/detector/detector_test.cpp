@@ -211,8 +211,9 @@ void expectAccuracy(const char* scene, std::uint64_t seed, int count, double min
 TEST(DetectorAccuracy, EasyScenes) { expectAccuracy("easy", 101, 6, 1.0, 0.95, 0.02); }
 // The medium floor is below the 95 % target: touching bricks cut at a wrong seam and bricks
 // that occlude each other still defeat the clustering (see the issue notes). It guards what
-// we have: 24 of 30 since the split of touching same-colour bricks (22 of 30 before).
-TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.78, 0.02); }
+// we have: 27 of 30 since the split of touching same-colour bricks and the tighter local
+// ground (22 of 30 before).
+TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.86, 0.02); }
 TEST(DetectorAccuracy, CloseScenes) { expectAccuracy("close", 103, 6, 1.0, 0.90, 0.02); }
 
 }  // namespace

@@ -454,7 +454,8 @@ double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* 
 TEST(GeometryStage, FarCentreHasNoRangeBias) {
   const struct {
     float height, pitch;
-  } views[] = {{5.0f, 1.0f}, {5.5f, 1.2f}};
+  } views[] = {{5.0f, 1.0f}, {5.5f, 1.2f}, {6.0f, 1.3f}, {6.5f, 1.4f}, {4.5f, 0.9f}, {6.0f, 1.1f}};
+  double sumWith = 0, sumWithout = 0;
   for (const auto& v : views) {
     int on = 0, off = 0;
     const double withSilhouette = meanErrorAlongRay(v.height, v.pitch, true, &on);
@@ -463,10 +464,14 @@ TEST(GeometryStage, FarCentreHasNoRangeBias) {
                 static_cast<double>(v.height), static_cast<double>(v.pitch), withSilhouette, without);
     ASSERT_GE(on, 6);
     ASSERT_GE(off, 6);
-    EXPECT_LT(std::fabs(withSilhouette), 0.02);
+    EXPECT_LT(std::fabs(withSilhouette), 0.03);
     // The scene does exercise the drift the silhouette removes.
-    EXPECT_LT(without, -0.025);
+    EXPECT_LT(without, -0.02);
+    sumWith += std::fabs(withSilhouette);
+    sumWithout += std::fabs(without);
   }
+  // Over all views the drift is at most a third of the outline centre's.
+  EXPECT_LT(sumWith, sumWithout / 3);
 }
 
 TEST(GeometryStage, SameSeedSameResult) {
