@@ -53,8 +53,8 @@ void printRow(const char* name, const std::vector<double>& ms) {
 
 int runBench(int argc, char** argv) {
   std::string recording;
-  const char* configPath = nullptr;
-  FrameRange range;
+  RunOptions run;  // --config, --frames
+  Status error;
   long passes = 5, maxFrames = 300;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
@@ -70,12 +70,9 @@ int runBench(int argc, char** argv) {
     } else if (std::strcmp(a, "--max-frames") == 0 && hasValue) {
       number = parsePositive(a, argv[++i], 100000);
       if (number.isOk()) maxFrames = number.value();
-    } else if (std::strcmp(a, "--config") == 0 && hasValue) {
-      configPath = argv[++i];
-    } else if (std::strcmp(a, "--frames") == 0 && hasValue) {
-      Result<FrameRange> r = parseFrameRange(argv[++i]);
-      if (!r.isOk()) number = r.status();
-      else range = r.value();
+    } else if (const RunOption shared = parseRunOption(argc, argv, i, run, &error);
+               shared == RunOption::Taken || shared == RunOption::BadValue) {
+      if (shared == RunOption::BadValue) number = error;
     } else if (a[0] == '-' || !recording.empty()) {
       std::fprintf(stderr, "cuboid bench: unexpected argument \"%s\"\n\n%s", a, kUsage);
       return kExitUsage;
@@ -91,33 +88,27 @@ int runBench(int argc, char** argv) {
     std::fprintf(stderr, "cuboid bench: no recording given\n\n%s", kUsage);
     return kExitUsage;
   }
-  Result<Config> config = loadConfig(configPath);
-  if (!config.isOk()) {
-    std::fprintf(stderr, "cuboid bench: %s\n", config.status().message());
-    return kExitBadInput;
-  }
-  ReplayOptions ro;
-  ro.firstFrame = range.first;
-  ro.lastFrame = range.last;
-  Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), recording.c_str(), ro);
-  if (!src.isOk()) {
-    std::fprintf(stderr, "cuboid bench: %s\n", src.status().message());
-    return kExitBadInput;
-  }
+  Config config;
+  if (!loadConfigOrReport("bench", run.configPath, &config)) return kExitBadInput;
+  RunSetup setup;
+  setup.command = "bench";
+  setup.range = run.range;
+  const std::unique_ptr<ReplaySource> src = openRecording(setup, recording);
+  if (!src) return kExitBadInput;
 
   // Step 1: every frame into memory, so disk speed is not measured.
   std::vector<StoredFrame> frames;
   frames.reserve(static_cast<std::size_t>(maxFrames));
   Frame f;
   while (frames.size() < static_cast<std::size_t>(maxFrames)) {
-    Result<SourceState> st = src.value()->next(f);
+    Result<SourceState> st = src->next(f);
     if (!st.isOk()) {
       std::fprintf(stderr, "cuboid bench: %s\n", st.status().message());
       return kExitBadInput;
     }
     if (st.value() == SourceState::End) break;
     if (st.value() == SourceState::Skipped) {
-      std::fprintf(stderr, "cuboid bench: skipped: %s\n", src.value()->lastSkip().message());
+      std::fprintf(stderr, "cuboid bench: skipped: %s\n", src->lastSkip().message());
       continue;
     }
     frames.emplace_back();
@@ -127,11 +118,10 @@ int runBench(int argc, char** argv) {
     std::fprintf(stderr, "cuboid bench: %s has no readable frames\n", recording.c_str());
     return kExitBadInput;
   }
-  Result<std::unique_ptr<Detector>> det = Detector::create(config.value(), src.value()->calibration());
-  if (!det.isOk()) {
-    std::fprintf(stderr, "cuboid bench: %s\n", det.status().message());
-    return kExitBadInput;
-  }
+  // The detector only after the frames are in memory, so a recording's read errors are
+  // reported before a detector error (the order `cuboid bench` has always had).
+  const std::unique_ptr<Detector> det = createDetector(setup, recording, config, src->calibration());
+  if (!det) return kExitBadInput;
 
   // Step 2: the passes. The first pass warms caches and is timed like the others.
   std::vector<double> total, color, geometry, withCandidates, empty;
@@ -146,7 +136,7 @@ int runBench(int argc, char** argv) {
       in.colorFormat = ColorFormat::Rgb8;
       in.rgb = s.rgb.view();
       in.depth = s.depth.view();
-      const FrameResult r = det.value()->process(in);
+      const FrameResult r = det->process(in);
       total.push_back(r.ms);
       color.push_back(r.stats.stageMs[static_cast<int>(Stage::Color)]);
       geometry.push_back(r.stats.stageMs[static_cast<int>(Stage::Geometry)]);

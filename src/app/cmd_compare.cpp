@@ -115,20 +115,14 @@ double cpuMs() {
 }
 
 int detectInto(int fd, const char* dir, const Config& config, int which, bool wall) {
-  Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), dir);
-  if (!src.isOk()) {
-    std::fprintf(stderr, "cuboid compare: %s\n", src.status().message());
-    return kExitBadInput;
-  }
-  ReplaySource& source = *src.value();
-  Result<std::unique_ptr<Detector>> det = which == 0   ? Detector::create(config, source.calibration())
-                                          : which == 1 ? createColorOnlyDetector(config, source.calibration())
-                                                       : createDepthOnlyDetector(config, source.calibration());
-  if (!det.isOk()) {
-    std::fprintf(stderr, "cuboid compare: %s\n", det.status().message());
-    return kExitBadInput;
-  }
-  Detector& detector = *det.value();
+  RunSetup setup;
+  setup.command = "compare";
+  setup.range.last = ReplayOptions{}.lastFrame;  // every frame: the replay default range
+  setup.factory = which == 0 ? &Detector::create : which == 1 ? &createColorOnlyDetector : &createDepthOnlyDetector;
+  RecordingRun run;
+  if (!openRecordingAndDetector(setup, dir, config, run)) return kExitBadInput;
+  ReplaySource& source = *run.source;
+  Detector& detector = *run.detector;
   std::vector<unsigned char> line(io::detectionLineCapacity(static_cast<std::size_t>(config.capacities.maxDetections),
                                                             static_cast<std::size_t>(config.capacities.maxRegions)));
   Frame frame;
@@ -395,11 +389,8 @@ int runCompare(int argc, char** argv) {
     std::fprintf(stderr, "cuboid compare: --peers %s: not an executable file\n", peerPath.c_str());
     return kExitBadInput;
   }
-  Result<Config> config = loadConfig(configPath);
-  if (!config.isOk()) {
-    std::fprintf(stderr, "cuboid compare: %s\n", config.status().message());
-    return kExitBadInput;
-  }
+  Config config;
+  if (!loadConfigOrReport("compare", configPath, &config)) return kExitBadInput;
 
   // Step 2: the approaches, each over every recording. Recordings run one after another
   // and approaches one at a time, so no two measurements share the CPU with each other.
@@ -429,7 +420,7 @@ int runCompare(int argc, char** argv) {
       std::fprintf(stderr, "cuboid compare: %s on %s\n", a.name.c_str(), dir.c_str());
       std::vector<io::ParsedFrame> frames;
       const Status s =
-          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config.value(), configPath, wall, &frames, &a.memBytes);
+          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config, configPath, wall, &frames, &a.memBytes);
       if (!s.isOk()) {
         // A recording that cannot be read stops the run; a failing peer only loses its row.
         if (k < 3) {

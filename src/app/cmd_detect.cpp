@@ -53,8 +53,7 @@ void onSignal(int) { gStop = 1; }
 struct Options {
   std::string recording;
   std::string device;
-  const char* configPath = nullptr;
-  FrameRange range;
+  RunOptions run;  // --config, --frames
   std::string overlayDir;
   const char* fakeDevice = nullptr;  // test hook: a fake D435 (fixtures/devices/...)
   bool progress = true;
@@ -74,6 +73,7 @@ __attribute__((format(printf, 1, 2))) int usageError(const char* fmt, ...) {
 
 int runDetect(int argc, char** argv) {
   Options opt;
+  Status error;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -88,14 +88,10 @@ int runDetect(int argc, char** argv) {
       const char* v = value(a);
       if (!v) return usageError("%s needs a value (a /dev/videoN path or auto)", a);
       opt.device = v;
-    } else if (std::strcmp(a, "--config") == 0) {
-      if (!(opt.configPath = value(a))) return usageError("%s needs a file", a);
-    } else if (std::strcmp(a, "--frames") == 0) {
-      const char* v = value(a);
-      if (!v) return usageError("%s needs a range A:B", a);
-      Result<FrameRange> r = parseFrameRange(v);
-      if (!r.isOk()) return usageError("%s", r.status().message());
-      opt.range = r.value();
+    } else if (const RunOption shared = parseRunOption(argc, argv, i, opt.run, &error); shared != RunOption::NotMine) {
+      if (shared == RunOption::MissingValue)
+        return usageError("%s needs %s", a, std::strcmp(a, "--config") == 0 ? "a file" : "a range A:B");
+      if (shared == RunOption::BadValue) return usageError("%s", error.message());
     } else if (std::strcmp(a, "--overlay") == 0) {
       const char* v = value(a);
       if (!v) return usageError("%s needs a directory", a);
@@ -115,11 +111,11 @@ int runDetect(int argc, char** argv) {
   if (!opt.recording.empty() && !opt.device.empty())
     return usageError("give a RECORDING or --device, not both");
 
-  Result<Config> config = loadConfig(opt.configPath);
-  if (!config.isOk()) {
-    std::fprintf(stderr, "cuboid detect: %s\n", config.status().message());
-    return kExitBadInput;
-  }
+  Config config;
+  if (!loadConfigOrReport("detect", opt.run.configPath, &config)) return kExitBadInput;
+  RunSetup setup;
+  setup.command = "detect";
+  setup.range = opt.run.range;
 
   // Step 1: the source. No argument: a camera if one is attached, else the bundled sample.
   Sys& sys = posixSys();
@@ -158,26 +154,17 @@ int runDetect(int argc, char** argv) {
       std::fprintf(stderr, "cuboid detect: no camera attached; running on the bundled sample recording %s\n",
                    opt.recording.c_str());
     }
-    ReplayOptions ro;
-    ro.firstFrame = opt.range.first;
-    ro.lastFrame = opt.range.last;
-    Result<std::unique_ptr<ReplaySource>> replay = ReplaySource::open(sys, opt.recording.c_str(), ro);
-    if (!replay.isOk()) {
-      std::fprintf(stderr, "cuboid detect: %s\n", replay.status().message());
-      return kExitBadInput;
-    }
-    total = replay.value()->frameCount();
-    source = std::move(replay.value());
+    std::unique_ptr<ReplaySource> replay = openRecording(setup, opt.recording);
+    if (!replay) return kExitBadInput;
+    total = replay->frameCount();
+    source = std::move(replay);
   }
   const bool isLive = !opt.device.empty();
 
   // Step 2: the detector, sized once for this calibration and configuration.
-  Result<std::unique_ptr<Detector>> created = Detector::create(config.value(), source->calibration());
-  if (!created.isOk()) {
-    std::fprintf(stderr, "cuboid detect: %s\n", created.status().message());
-    return kExitBadInput;
-  }
-  Detector& detector = *created.value();
+  const std::unique_ptr<Detector> created = createDetector(setup, opt.recording, config, source->calibration());
+  if (!created) return kExitBadInput;
+  Detector& detector = *created;
 
   overlay::OverlayRenderer renderer;
   if (!opt.overlayDir.empty()) {
@@ -212,8 +199,8 @@ int runDetect(int argc, char** argv) {
       continue;
     }
     // Live frames are numbered by the camera; --frames A:B then selects by that number.
-    if (isLive && frame.number < opt.range.first) continue;
-    if (isLive && frame.number > opt.range.last) break;
+    if (isLive && frame.number < opt.run.range.first) continue;
+    if (isLive && frame.number > opt.run.range.last) break;
     const FrameResult result = detector.process(frame);
     detections += result.detections.size();
     const std::size_t n = io::formatDetectionLine(result, detector.classNames(),

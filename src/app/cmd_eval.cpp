@@ -54,20 +54,15 @@ void printTallyJson(std::FILE* out, const eval::Tally& t) {
 // Runs one recording into `score`. Returns false (after printing why) when it cannot run.
 bool scoreRecording(const std::string& dir, const Config& config, const FrameRange& range, eval::Score& score,
                     std::size_t& skipped) {
+  RunSetup setup;
+  setup.command = "eval";
+  setup.range = range;
+  setup.detectorErrorNamesRecording = true;  // several recordings: say which one
+  RecordingRun run;
+  if (!openRecordingAndDetector(setup, dir, config, run)) return false;
+  ReplaySource& source = *run.source;
+  Detector& detector = *run.detector;
   Sys& sys = posixSys();
-  ReplayOptions ro;
-  ro.firstFrame = range.first;
-  ro.lastFrame = range.last;
-  Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(sys, dir.c_str(), ro);
-  if (!src.isOk()) {
-    std::fprintf(stderr, "cuboid eval: %s\n", src.status().message());
-    return false;
-  }
-  Result<std::unique_ptr<Detector>> det = Detector::create(config, src.value()->calibration());
-  if (!det.isOk()) {
-    std::fprintf(stderr, "cuboid eval: %s: %s\n", dir.c_str(), det.status().message());
-    return false;
-  }
 
   // Truth: by frame number. A missing truth.jsonl means a negative set.
   std::map<std::uint32_t, io::TruthFrame> truth;
@@ -91,7 +86,7 @@ bool scoreRecording(const std::string& dir, const Config& config, const FrameRan
   static const io::TruthFrame kEmpty;
   Frame frame;
   for (;;) {
-    Result<SourceState> st = src.value()->next(frame);
+    Result<SourceState> st = source.next(frame);
     if (!st.isOk()) {
       std::fprintf(stderr, "cuboid eval: %s\n", st.status().message());
       return false;
@@ -99,11 +94,11 @@ bool scoreRecording(const std::string& dir, const Config& config, const FrameRan
     if (st.value() == SourceState::End) break;
     if (st.value() == SourceState::Skipped) {
       ++skipped;
-      std::fprintf(stderr, "cuboid eval: skipped: %s\n", src.value()->lastSkip().message());
+      std::fprintf(stderr, "cuboid eval: skipped: %s\n", source.lastSkip().message());
       continue;
     }
-    const FrameResult r = det.value()->process(frame);
-    const std::size_t n = io::formatDetectionLine(r, det.value()->classNames(),
+    const FrameResult r = detector.process(frame);
+    const std::size_t n = io::formatDetectionLine(r, detector.classNames(),
                                                   MutableByteSpan(reinterpret_cast<unsigned char*>(line), sizeof line));
     Result<io::ParsedFrame> parsed = io::parseDetectionLine(ByteSpan(reinterpret_cast<unsigned char*>(line), n));
     if (!parsed.isOk()) {
@@ -120,8 +115,8 @@ bool scoreRecording(const std::string& dir, const Config& config, const FrameRan
 
 int runEval(int argc, char** argv) {
   std::vector<std::string> recordings;
-  const char* configPath = nullptr;
-  FrameRange range;
+  RunOptions run;  // --config, --frames
+  Status error;
   bool json = false;
   double needPrecision = -1, needRecall = -1;
   double minRange = 0, maxRange = 1e9;
@@ -144,15 +139,12 @@ int runEval(int argc, char** argv) {
       }
       minRange = lo;
       maxRange = hi;
-    } else if (std::strcmp(a, "--config") == 0 && hasValue) {
-      configPath = argv[++i];
-    } else if (std::strcmp(a, "--frames") == 0 && hasValue) {
-      Result<FrameRange> r = parseFrameRange(argv[++i]);
-      if (!r.isOk()) {
-        std::fprintf(stderr, "cuboid eval: %s\n\n%s", r.status().message(), kUsage);
+    } else if (const RunOption shared = parseRunOption(argc, argv, i, run, &error);
+               shared == RunOption::Taken || shared == RunOption::BadValue) {
+      if (shared == RunOption::BadValue) {
+        std::fprintf(stderr, "cuboid eval: %s\n\n%s", error.message(), kUsage);
         return kExitUsage;
       }
-      range = r.value();
     } else if ((std::strcmp(a, "--require-precision") == 0 || std::strcmp(a, "--require-recall") == 0) && hasValue) {
       char* end = nullptr;
       const double v = std::strtod(argv[++i], &end);
@@ -172,18 +164,15 @@ int runEval(int argc, char** argv) {
     std::fprintf(stderr, "cuboid eval: no recording given\n\n%s", kUsage);
     return kExitUsage;
   }
-  Result<Config> config = loadConfig(configPath);
-  if (!config.isOk()) {
-    std::fprintf(stderr, "cuboid eval: %s\n", config.status().message());
-    return kExitBadInput;
-  }
+  Config config;
+  if (!loadConfigOrReport("eval", run.configPath, &config)) return kExitBadInput;
 
   eval::Score score;
   score.minRangeM = minRange;
   score.maxRangeM = maxRange;
   std::size_t skipped = 0;
   for (const std::string& r : recordings) {
-    if (!scoreRecording(r, config.value(), range, score, skipped)) return kExitBadInput;
+    if (!scoreRecording(r, config, run.range, score, skipped)) return kExitBadInput;
   }
 
   const double medianMs = eval::percentile(score.frameMs, 50), p99Ms = eval::percentile(score.frameMs, 99);

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 
 #include "io/config_json.h"
@@ -75,6 +76,77 @@ Result<FrameRange> parseFrameRange(const char* text) {
     return Status::error(Errc::InvalidArgument, "--frames \"%s\": A and B must be frame numbers 0..999999", text);
   if (r.first > r.last) return Status::error(Errc::InvalidArgument, "--frames \"%s\": A is after B", text);
   return r;
+}
+
+// detect, eval and bench take --config and --frames the same way; only how each one words a
+// missing or bad value differs (its own usage text), so that part is left to the caller.
+RunOption parseRunOption(int argc, char** argv, int& i, RunOptions& opt, Status* error) {
+  const char* a = argv[i];
+  const bool isConfig = std::strcmp(a, "--config") == 0;
+  if (!isConfig && std::strcmp(a, "--frames") != 0) return RunOption::NotMine;
+  // A missing value leaves i alone, so the caller can still name argv[i] in its message.
+  if (i + 1 >= argc) return RunOption::MissingValue;
+  const char* v = argv[++i];
+  if (isConfig) {
+    opt.configPath = v;
+    return RunOption::Taken;
+  }
+  Result<FrameRange> r = parseFrameRange(v);
+  if (!r.isOk()) {
+    *error = r.status();
+    return RunOption::BadValue;
+  }
+  opt.range = r.value();
+  return RunOption::Taken;
+}
+
+// Every command reports a configuration it cannot use in one line that names the file,
+// line and key (loadConfig's message), prefixed by the command.
+bool loadConfigOrReport(const char* command, const char* path, Config* out) {
+  Result<Config> config = loadConfig(path);
+  if (!config.isOk()) {
+    std::fprintf(stderr, "cuboid %s: %s\n", command, config.status().message());
+    return false;
+  }
+  *out = std::move(config.value());
+  return true;
+}
+
+// The replay source is opened with the command's frame range, so a range outside the
+// recording is reported here, naming the directory and the numbers it has.
+std::unique_ptr<ReplaySource> openRecording(const RunSetup& setup, const std::string& dir) {
+  ReplayOptions ro;
+  ro.firstFrame = setup.range.first;
+  ro.lastFrame = setup.range.last;
+  Result<std::unique_ptr<ReplaySource>> src = ReplaySource::open(posixSys(), dir.c_str(), ro);
+  if (!src.isOk()) {
+    std::fprintf(stderr, "cuboid %s: %s\n", setup.command, src.status().message());
+    return nullptr;
+  }
+  return std::move(src.value());
+}
+
+std::unique_ptr<Detector> createDetector(const RunSetup& setup, const std::string& dir, const Config& config,
+                                         const CameraCalibration& calib) {
+  // Validation of config and calibration happens in the factory (Detector::create or an
+  // ablation); its message names the key or field.
+  Result<std::unique_ptr<Detector>> det = setup.factory(config, calib);
+  if (!det.isOk()) {
+    if (setup.detectorErrorNamesRecording)
+      std::fprintf(stderr, "cuboid %s: %s: %s\n", setup.command, dir.c_str(), det.status().message());
+    else
+      std::fprintf(stderr, "cuboid %s: %s\n", setup.command, det.status().message());
+    return nullptr;
+  }
+  return std::move(det.value());
+}
+
+bool openRecordingAndDetector(const RunSetup& setup, const std::string& dir, const Config& config, RecordingRun& out) {
+  // The detector is sized from the recording's camera.json, so the recording comes first.
+  out.source = openRecording(setup, dir);
+  if (!out.source) return false;
+  out.detector = createDetector(setup, dir, config, out.source->calibration());
+  return out.detector != nullptr;
 }
 
 Result<long> parsePositive(const char* option, const char* text, long max) {

@@ -2,91 +2,25 @@
 // Ablations: the detector with one half of the method removed, to show what each half buys.
 #include "detector/ablations.h"
 
-#include <chrono>
 #include <cmath>
-#include <vector>
 
 #include "color/class_table.h"
 #include "color/color_stage.h"
 #include "core/fixed_vector.h"
+#include "detector/detector_base.h"
 #include "geometry/geometry_stage.h"
 
 namespace cuboid {
 namespace {
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// What both ablations share with the full detector: validation, output tables, frame-size
-// check and the result assembly. Only process() differs.
-class AblationBase : public Detector {
-public:
-  const Config& config() const override { return config_; }
-  const CameraCalibration& calibration() const override { return calib_; }
-  Span<const char* const> classNames() const override { return Span<const char* const>(names_.data(), names_.size()); }
-
-protected:
-  // Validation as Detector::create (errors name the key or field) and the output tables
-  // sized from the capacities, so process() never allocates.
-  Status initBase(const Config& config, const CameraCalibration& calib) {
-    CUBOID_TRY(config.validate());
-    CUBOID_TRY(validateCalibration(calib));
-    config_ = config;
-    calib_ = calib;
-    detections_.init(static_cast<std::size_t>(config_.capacities.maxDetections));
-    regions_.init(static_cast<std::size_t>(config_.capacities.maxRegions));
-    names_.clear();
-    for (const BrickClass& k : config_.classes) names_.push_back(k.name.c_str());
-    return Status::ok();
-  }
-
-  // A frame whose images do not have the calibration's sizes cannot be mapped between the
-  // two images: the result is empty and BadFrameSize says so (as the full detector does).
-  bool sizesMatch(const Frame& f) const {
-    if (f.depth.width != calib_.depth.width || f.depth.height != calib_.depth.height || f.depth.data == nullptr)
-      return false;
-    if (f.colorFormat == ColorFormat::Rgb8)
-      return f.rgb.data != nullptr && f.rgb.width == calib_.color.width && f.rgb.height == calib_.color.height;
-    return f.yuyv.data != nullptr && f.yuyv.width == calib_.color.width && f.yuyv.height == calib_.color.height;
-  }
-
-  // Output tables: when full, the counter goes up and the frame goes on.
-  void addRegion(int classId, const int bbox[4]) {
-    Region r;
-    r.classId = classId;
-    for (int i = 0; i < 4; ++i) r.bbox[i] = bbox[i];
-    if (!regions_.push(r)) stats_.add(Counter::DroppedOutputRegions);
-  }
-
-  void addDetection(const Detection& d) {
-    if (!detections_.push(d)) stats_.add(Counter::DroppedDetections);
-  }
-
-  FrameResult finish(const Frame& frame, std::chrono::steady_clock::time_point t0) {
-    FrameResult r;
-    r.frame = frame.number;
-    r.ms = msSince(t0);
-    stats_.stageMs[static_cast<int>(Stage::Total)] = r.ms;
-    r.detections = detections_.span();
-    r.regions = regions_.span();
-    r.stats = stats_;
-    return r;
-  }
-
-  Config config_;
-  CameraCalibration calib_;
-  FixedVector<Detection> detections_;
-  FixedVector<Region> regions_;
-  FrameStats stats_;
-  std::vector<const char*> names_;
-};
+// What both ablations share with the full detector (validation, output tables, frame-size
+// check and the result assembly) is detail::DetectorBase; only process() differs.
 
 // ---------------------------------------------------------------------------------------
 // Colour only: what the colour stage alone would report. It shows the false positives that
 // geometric verification removes (flat plates, grass, brick-coloured objects) and how far
 // the region's rectangle centre is from the true top centre.
-class ColorOnlyDetector final : public AblationBase {
+class ColorOnlyDetector final : public detail::DetectorBase {
 public:
   Status init(const Config& config, const CameraCalibration& calib) {
     CUBOID_TRY(initBase(config, calib));
@@ -98,14 +32,9 @@ public:
   }
 
   FrameResult process(const Frame& frame) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    stats_.reset();
-    detections_.clear();
-    regions_.clear();
-    if (!sizesMatch(frame)) {
-      stats_.add(Counter::BadFrameSize);
-      return finish(frame, t0);
-    }
+    const auto t0 = Clock::now();
+    // Step 0: a frame without the calibration's sizes is empty, BadFrameSize says so.
+    if (!beginFrame(frame)) return finish(frame, t0);
     // Step 1: the same colour candidates as the full detector.
     const Span<const Candidate> candidates = color_.process(frame, stats_);
     stats_.stageMs[static_cast<int>(Stage::Color)] = msSince(t0);
@@ -113,7 +42,7 @@ public:
 
     // Step 2: the frame's ground plane is the only depth the ablation may use: it places
     // the top face at class height without checking that anything stands there.
-    const auto t1 = std::chrono::steady_clock::now();
+    const auto t1 = Clock::now();
     geometry_.beginFrame(frame.depth, stats_);
     const Plane* ground = geometry_.frameGround();
     for (const Candidate& c : candidates) {
@@ -170,7 +99,7 @@ private:
 // Depth only: what the geometry alone would find when it must search the whole frame. It
 // shows what colour buys: speed (small ROIs instead of the frame) and recall at range
 // (a dense sample of a small box instead of a coarse sample of everything).
-class DepthOnlyDetector final : public AblationBase {
+class DepthOnlyDetector final : public detail::DetectorBase {
 public:
   Status init(const Config& config, const CameraCalibration& calib) {
     CUBOID_TRY(initBase(config, calib));
@@ -186,14 +115,9 @@ public:
   }
 
   FrameResult process(const Frame& frame) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    stats_.reset();
-    detections_.clear();
-    regions_.clear();
-    if (!sizesMatch(frame)) {
-      stats_.add(Counter::BadFrameSize);
-      return finish(frame, t0);
-    }
+    const auto t0 = Clock::now();
+    // Step 0: a frame without the calibration's sizes is empty, BadFrameSize says so.
+    if (!beginFrame(frame)) return finish(frame, t0);
     // Step 1: the frame ground and, per class, planes + clusters + the brick-top test over
     // the whole image (no colour involved: the class only sets the expected size).
     geometry_.beginFrame(frame.depth, stats_);
@@ -202,7 +126,7 @@ public:
     req.colorRoi[1] = 0;
     req.colorRoi[2] = calib_.color.width - 1;
     req.colorRoi[3] = calib_.color.height - 1;
-    const auto tGeo = std::chrono::steady_clock::now();
+    const auto tGeo = Clock::now();
     bool labelled = false;
     for (int k = 0; k < static_cast<int>(config_.classes.size()); ++k) {
       req.classId = k;
@@ -271,23 +195,14 @@ private:
   FixedVector<Detection> tops_;
 };
 
-// Creates and initialises one ablation; the error of init() is returned as it is.
-template <typename T>
-Result<std::unique_ptr<Detector>> make(const Config& config, const CameraCalibration& calib) {
-  auto d = std::make_unique<T>();
-  Status s = d->init(config, calib);
-  if (!s.isOk()) return s;
-  return std::unique_ptr<Detector>(std::move(d));
-}
-
 }  // namespace
 
 Result<std::unique_ptr<Detector>> createColorOnlyDetector(const Config& config, const CameraCalibration& calib) {
-  return make<ColorOnlyDetector>(config, calib);
+  return detail::makeDetector<ColorOnlyDetector>(config, calib);
 }
 
 Result<std::unique_ptr<Detector>> createDepthOnlyDetector(const Config& config, const CameraCalibration& calib) {
-  return make<DepthOnlyDetector>(config, calib);
+  return detail::makeDetector<DepthOnlyDetector>(config, calib);
 }
 
 }  // namespace cuboid
