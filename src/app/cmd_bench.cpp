@@ -101,16 +101,10 @@ int runBench(int argc, char** argv) {
   frames.reserve(static_cast<std::size_t>(maxFrames));
   Frame f;
   while (frames.size() < static_cast<std::size_t>(maxFrames)) {
-    Result<SourceState> st = src->next(f);
-    if (!st.isOk()) {
-      std::fprintf(stderr, "cuboid bench: %s\n", st.status().message());
-      return kExitBadInput;
-    }
-    if (st.value() == SourceState::End) break;
-    if (st.value() == SourceState::Skipped) {
-      std::fprintf(stderr, "cuboid bench: skipped: %s\n", src->lastSkip().message());
-      continue;
-    }
+    const NextFrame got = nextFrame("bench", *src, f);
+    if (got == NextFrame::Failed) return kExitBadInput;
+    if (got == NextFrame::End) break;
+    if (got == NextFrame::Skipped) continue;
     frames.emplace_back();
     copyFrame(f, frames.back());
   }

@@ -127,16 +127,10 @@ int detectInto(int fd, const char* dir, const Config& config, int which, bool wa
                                                             static_cast<std::size_t>(config.capacities.maxRegions)));
   Frame frame;
   for (;;) {
-    Result<SourceState> st = source.next(frame);
-    if (!st.isOk()) {
-      std::fprintf(stderr, "cuboid compare: %s\n", st.status().message());
-      return kExitBadInput;
-    }
-    if (st.value() == SourceState::End) break;
-    if (st.value() == SourceState::Skipped) {
-      std::fprintf(stderr, "cuboid compare: skipped: %s\n", source.lastSkip().message());
-      continue;
-    }
+    const NextFrame got = nextFrame("compare", source, frame);
+    if (got == NextFrame::Failed) return kExitBadInput;
+    if (got == NextFrame::End) break;
+    if (got == NextFrame::Skipped) continue;
     const double c0 = cpuMs();
     FrameResult r = detector.process(frame);
     if (!wall) r.ms = cpuMs() - c0;

@@ -187,15 +187,12 @@ int runDetect(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   Frame frame;
   while (!gStop) {
-    Result<SourceState> state = source->next(frame);
-    if (!state.isOk()) {
-      std::fprintf(stderr, "\ncuboid detect: %s\n", state.status().message());
-      return kExitBadInput;
-    }
-    if (state.value() == SourceState::End) break;
-    if (state.value() == SourceState::Skipped) {
+    // A failure always starts on a new line; a skip only when a progress line is open.
+    const NextFrame got = nextFrame("detect", *source, frame, "\n", showProgress ? "\n" : "");
+    if (got == NextFrame::Failed) return kExitBadInput;
+    if (got == NextFrame::End) break;
+    if (got == NextFrame::Skipped) {
       ++skipped;
-      std::fprintf(stderr, "%scuboid detect: skipped: %s\n", showProgress ? "\n" : "", source->lastSkip().message());
       continue;
     }
     // Live frames are numbered by the camera; --frames A:B then selects by that number.

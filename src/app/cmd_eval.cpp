@@ -86,15 +86,11 @@ bool scoreRecording(const std::string& dir, const Config& config, const FrameRan
   static const io::TruthFrame kEmpty;
   Frame frame;
   for (;;) {
-    Result<SourceState> st = source.next(frame);
-    if (!st.isOk()) {
-      std::fprintf(stderr, "cuboid eval: %s\n", st.status().message());
-      return false;
-    }
-    if (st.value() == SourceState::End) break;
-    if (st.value() == SourceState::Skipped) {
+    const NextFrame got = nextFrame("eval", source, frame);
+    if (got == NextFrame::Failed) return false;
+    if (got == NextFrame::End) break;
+    if (got == NextFrame::Skipped) {
       ++skipped;
-      std::fprintf(stderr, "cuboid eval: skipped: %s\n", source.lastSkip().message());
       continue;
     }
     const FrameResult r = detector.process(frame);

@@ -149,6 +149,23 @@ bool openRecordingAndDetector(const RunSetup& setup, const std::string& dir, con
   return out.detector != nullptr;
 }
 
+NextFrame nextFrame(const char* command, FrameSource& source, Frame& frame, const char* failLead,
+                    const char* skipLead) {
+  Result<SourceState> state = source.next(frame);
+  if (!state.isOk()) {
+    std::fprintf(stderr, "%scuboid %s: %s\n", failLead, command, state.status().message());
+    return NextFrame::Failed;
+  }
+  if (state.value() == SourceState::End) return NextFrame::End;
+  // A skipped frame is reported and the run goes on (exit 0): one bad file must not cost
+  // the rest of a recording.
+  if (state.value() == SourceState::Skipped) {
+    std::fprintf(stderr, "%scuboid %s: skipped: %s\n", skipLead, command, source.lastSkip().message());
+    return NextFrame::Skipped;
+  }
+  return NextFrame::Ready;
+}
+
 Result<long> parsePositive(const char* option, const char* text, long max) {
   char* end = nullptr;
   errno = 0;

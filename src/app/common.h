@@ -81,6 +81,19 @@ std::unique_ptr<Detector> createDetector(const RunSetup& setup, const std::strin
 /// when either fails; the caller exits with kExitBadInput.
 bool openRecordingAndDetector(const RunSetup& setup, const std::string& dir, const Config& config, RecordingRun& out);
 
+/// What nextFrame() got from the source.
+enum class NextFrame {
+  Ready,    ///< `frame` holds the next frame
+  Skipped,  ///< a bad frame was skipped; "cuboid COMMAND: skipped: <why>" is printed
+  End,      ///< the recording is over
+  Failed,   ///< the source cannot go on; "cuboid COMMAND: <why>" is printed (exit 1)
+};
+
+/// source.next(frame) with the messages the frame loops share. failLead / skipLead are
+/// printed before the failure / skip message ("\n" ends detect's progress line; "" otherwise).
+NextFrame nextFrame(const char* command, FrameSource& source, Frame& frame, const char* failLead = "",
+                    const char* skipLead = "");
+
 /// Parses a positive integer option value; errors name the option.
 Result<long> parsePositive(const char* option, const char* text, long max);
 
