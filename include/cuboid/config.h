@@ -57,6 +57,8 @@ struct GeometryParams {
   int minClusterPoints = 20;        ///< smaller clusters are not tested
   float minDepthM = 0.30f;          ///< ROIs nearer than this on average: region only
   float maxDepthM = 8.0f;           ///< depth beyond this is ignored
+  float maxConfirmRangeM = 6.5f;    ///< tops farther than this (metres from the depth camera)
+                                    ///< are not confirmed: the noise is too large there
   float heightToleranceM = 0.03f;   ///< top face may sit this much below k*h (foam, uneven ground)
   float sizeToleranceFrac = 0.20f;  ///< allowed relative error of measured length and width
   float sizeToleranceM = 0.03f;     ///< ... plus this absolute error (edges, registration)

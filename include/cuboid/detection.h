@@ -35,6 +35,7 @@ enum class Counter : int {
   RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   SplitClusters,          ///< oversized clusters split into touching same-colour bricks
+  RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)
   // Output.
   BadFrameSize,           ///< frames whose images do not have the calibration's sizes
   DuplicateDetections,    ///< detections merged because two candidates confirmed one top

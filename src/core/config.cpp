@@ -85,6 +85,7 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("geometry.minClusterPoints", geometry.minClusterPoints, 3, 1e7));
   CUBOID_TRY(checkRange("geometry.minDepthM", geometry.minDepthM, 0, 100));
   CUBOID_TRY(checkRange("geometry.maxDepthM", geometry.maxDepthM, 0.01, 100));
+  CUBOID_TRY(checkRange("geometry.maxConfirmRangeM", geometry.maxConfirmRangeM, 0.01, 100));
   CUBOID_TRY(checkRange("geometry.heightToleranceM", geometry.heightToleranceM, 0, 1));
   CUBOID_TRY(checkRange("geometry.sizeToleranceFrac", geometry.sizeToleranceFrac, 0, 1));
   CUBOID_TRY(checkRange("geometry.sizeToleranceM", geometry.sizeToleranceM, 0, 1));

@@ -29,6 +29,7 @@ const char* counterName(Counter c) {
     case Counter::RejectedPartial: return "rejected_partial";
     case Counter::RejectedTilt: return "rejected_tilt";
     case Counter::SplitClusters: return "split_clusters";
+    case Counter::RejectedRange: return "rejected_range";
     case Counter::BadFrameSize: return "bad_frame_size";
     case Counter::DuplicateDetections: return "duplicate_detections";
     case Counter::DroppedDetections: return "dropped_detections";

@@ -426,10 +426,12 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // centre would drift, so it is rejected (the detector reports it as a region).
   const float margin = static_cast<float>(params_.edgeMarginPx);
   const float cw = static_cast<float>(calib.color.width - 1) - margin, ch = static_cast<float>(calib.color.height - 1) - margin;
-  double sumZ = 0;
+  double sumX = 0, sumY = 0, sumZ = 0;
   bool partial = false;
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = order_[k];
+    sumX += static_cast<double>(points_[i].x);
+    sumY += static_cast<double>(points_[i].y);
     sumZ += static_cast<double>(points_[i].z);
     const Point2f& px = colorPx_[i];
     if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
@@ -594,6 +596,17 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
     return;
+  }
+  // Beyond maxConfirmRangeM the depth noise is several brick heights and a centre is no
+  // longer good to 10 cm: the top stays an unconfirmed region.
+  {
+    const double n = static_cast<double>(count);
+    const double mx = sumX / n, my = sumY / n, mz = sumZ / n;
+    if (std::sqrt(mx * mx + my * my + mz * mz) > static_cast<double>(params_.maxConfirmRangeM)) {
+      stats.add(Counter::RejectedRange);
+      verdict(ClusterVerdict::Range);
+      return;
+    }
   }
   if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoise)) {
     stats.add(Counter::RejectedHeight);

@@ -45,6 +45,7 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Int, minClusterPoints),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, minDepthM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxDepthM),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, maxConfirmRangeM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, heightToleranceM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, sizeToleranceFrac),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, sizeToleranceM),

@@ -474,6 +474,29 @@ TEST(GeometryStage, FarCentreHasNoRangeBias) {
   EXPECT_LT(sumWith, sumWithout / 3);
 }
 
+// Beyond geometry.maxConfirmRangeM (6.5 m) a top is left unconfirmed and counted; the same
+// bricks are confirmed when the limit is lifted, so it is the range that stops them.
+TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
+  int confirmedWithout = 0, rejectedWith = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox box;
+    box.classId = 2;
+    box.lengthM = 1.2f;
+    box.yawRad = -1.2f + 0.5f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(6.0f, 1.0f, box);  // about 7.1 m range
+    scene.seed = static_cast<std::uint64_t>(500 + k);
+    Config lifted = Config::defaults();
+    lifted.geometry.maxConfirmRangeM = 100;
+    confirmedWithout += runScene(scene, 0, -1, true, lifted).outcome == RoiOutcome::Confirmed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "yaw " << box.yawRad;
+    EXPECT_TRUE(run.detections.empty());
+    rejectedWith += run.stats.get(Counter::RejectedRange) > 0;
+  }
+  EXPECT_GE(confirmedWithout, 3);
+  EXPECT_GE(rejectedWith, confirmedWithout);
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
