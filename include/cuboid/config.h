@@ -64,8 +64,7 @@ struct GeometryParams {
   float sizeToleranceM = 0.03f;     ///< ... plus this absolute error (edges, registration)
   float areaToleranceFrac = 0.35f;  ///< allowed relative error of the outline area vs L x W
   float maxTiltRad = 0.26f;         ///< top face / ROI ground vs ground: max angle (15 deg)
-  float groundMatchM = 0.06f;       ///< ROI plane within this of the frame ground = ground
-  float groundMatchTiltRad = 0.15f; ///< ... and at most this angle to it (8.6 deg)
+  float groundMatchM = 0.06f;       ///< local ground searched this far (+ noise) from the frame ground
   int maxStackLevels = 3;           ///< brick on brick: heights h, 2h, ... up to this
   float silhouetteNoiseRatio = 1.5f;  ///< noiseSigmas x depth noise above this many brick
                                       ///< heights: centre from the whole silhouette (see README)

@@ -92,7 +92,6 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("geometry.areaToleranceFrac", geometry.areaToleranceFrac, 0, 10));
   CUBOID_TRY(checkRange("geometry.maxTiltRad", geometry.maxTiltRad, 0.001, 1.2));
   CUBOID_TRY(checkRange("geometry.groundMatchM", geometry.groundMatchM, 0.001, 1));
-  CUBOID_TRY(checkRange("geometry.groundMatchTiltRad", geometry.groundMatchTiltRad, 0.001, 1.2));
   CUBOID_TRY(checkRange("geometry.maxStackLevels", geometry.maxStackLevels, 1, 16));
   CUBOID_TRY(checkRange("geometry.silhouetteNoiseRatio", geometry.silhouetteNoiseRatio, 0, 1000));
   CUBOID_TRY(checkRange("geometry.maxSplitBricks", geometry.maxSplitBricks, 1, 8));

@@ -43,7 +43,6 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   CUBOID_TRY(validateCalibration(calib));
   params_ = config.geometry;
   cosMaxTilt_ = std::cos(params_.maxTiltRad);
-  cosGroundTilt_ = std::cos(params_.groundMatchTiltRad);
   maxPlanes_ = config.capacities.maxPlanes < 250 ? config.capacities.maxPlanes : 250;
   maxClusters_ = config.capacities.maxClusters;
   classes_.clear();
@@ -56,6 +55,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   cellOf_.init(roiCap);
   colorPx_.init(roiCap);
   planeLabels_.init(roiCap);
+  groundUse_.init(roiCap);
   groups_.init(roiCap);
   heights_.init(roiCap);
   clusterOf_.init(roiCap);
@@ -128,49 +128,76 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   frameGroundValid_ = true;
 }
 
-bool GeometryStage::matchesFrameGround(std::size_t i) const {
-  const Plane& p = planes_[i];
-  const float c = std::fabs(p.n[0] * frameGround_.n[0] + p.n[1] * frameGround_.n[1] + p.n[2] * frameGround_.n[2]);
-  // Tighter than the top's tilt limit: a plane through the ground on one side and brick
-  // tops on the other can hold the most points of a small ROI, and tilted by a few degrees
-  // it still passed as the ground, putting the tops 5 cm too high or low.
-  if (c < cosGroundTilt_) return false;
-  const Point3f& centroid = planeCentroids_[i];
-  const float tol = params_.groundMatchM + params_.noiseSigmas * sigmaAt(centroid.z);
-  return std::fabs(frameGround_.signedDistance(centroid)) <= tol;
+bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset) {
+  // Step 5a: a histogram of the heights over the frame ground, within the distance at
+  // which a plane still counts as that ground (groundMatchM plus the noise at the ROI's
+  // depth). The window of one plane-inlier width (the RANSAC threshold at that depth)
+  // holding the most points is the local ground, and their mean height its offset. A
+  // brick's top and sides also give heights, but the ground around a brick, seen through
+  // the enlarged box, holds more points in one flat band than a top does within reach.
+  const float reach = params_.groundMatchM + params_.noiseSigmas * sigmaAt(meanZ);
+  const float window = ransacParams().inlier.thresholdAt(meanZ) * 2.0f;
+  const float bin = std::max(0.0025f, 2.0f * reach / static_cast<float>(kGroundBins));
+  const int bins = std::min(kGroundBins, static_cast<int>(std::ceil(2.0f * reach / bin)));
+  const int span = std::max(1, static_cast<int>(std::lround(window / bin)));
+  std::fill(groundHist_, groundHist_ + bins, 0);
+  // With a class map, points of any brick colour (within a pixel, for the registration)
+  // are no ground: far away their heights spread over the ground's band and would lift it.
+  const CameraCalibration& calib = reg_.calibration();
+  const bool useMap = !classMap.empty() && classMap.width == calib.color.width && classMap.height == calib.color.height;
+  const std::size_t n = points_.size();
+  groundUse_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    bool brick = false;
+    if (useMap) {
+      const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
+      for (int dy = -1; dy <= 1 && !brick; ++dy)
+        for (int dx = -1; dx <= 1 && !brick; ++dx) brick = classMap.contains(cu + dx, cv + dy) && classMap.at(cu + dx, cv + dy) != 0;
+    }
+    groundUse_.push(brick ? 0 : 1);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (groundUse_[i] == 0) continue;
+    const float h = frameGround_.signedDistance(points_[i]);
+    if (!(h > -reach && h < reach)) continue;
+    const int b = static_cast<int>((h + reach) / bin);
+    if (b >= 0 && b < bins) ++groundHist_[b];
+  }
+  // Sliding window over the bins; ties keep the lowest window (nearest the frame ground's
+  // far side), so the choice is total and platform-independent.
+  int best = -1, bestCount = 0, count = 0;
+  for (int b = 0; b < bins; ++b) {
+    count += groundHist_[b];
+    if (b >= span) count -= groundHist_[b - span];
+    if (b >= span - 1 && count > bestCount) {
+      bestCount = count;
+      best = b - span + 1;
+    }
+  }
+  if (best < 0 || bestCount < params_.minPlaneInliers) return false;
+  const float lo = -reach + static_cast<float>(best) * bin, hi = lo + static_cast<float>(span) * bin;
+  double sum = 0;
+  int used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (groundUse_[i] == 0) continue;
+    const float h = frameGround_.signedDistance(points_[i]);
+    if (h >= lo && h < hi) {
+      sum += static_cast<double>(h);
+      ++used;
+    }
+  }
+  if (used < params_.minPlaneInliers) return false;
+  *offset = static_cast<float>(sum / used);
+  return true;
 }
 
 bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats& stats) {
+  (void)stats;
+  if (planes_.empty()) return false;
   const float cosTilt = cosMaxTilt_;
   auto parallel = [cosTilt](const Plane& a, const Plane& b) {
     return std::fabs(a.n[0] * b.n[0] + a.n[1] * b.n[1] + a.n[2] * b.n[2]) >= cosTilt;
   };
-  if (frameGroundValid_) {
-    // The ROI plane that is the frame ground seen locally (parallel, and its centroid on
-    // the frame ground within groundMatchM + noise) is the better local estimate; without
-    // one (close nadir view: only the top face) the frame ground stands in.
-    int best = -1;
-    for (std::size_t i = 0; i < planes_.size(); ++i) {
-      if (!matchesFrameGround(i)) continue;
-      if (best < 0 || planeInliers_[i] > planeInliers_[static_cast<std::size_t>(best)]) best = static_cast<int>(i);
-    }
-    if (best >= 0) {
-      // The local plane gives the ground's height here; its normal comes from the frame
-      // ground. Within the match angle a small ROI's normal differs mostly by its own noise
-      // (several degrees at 5 m), and a tilted ground moves every height and, through the
-      // rays of step 10c, the far centres.
-      const Point3f& c = planeCentroids_[static_cast<std::size_t>(best)];
-      for (int a = 0; a < 3; ++a) ground->n[a] = frameGround_.n[a];
-      ground->d = -(frameGround_.n[0] * c.x + frameGround_.n[1] * c.y + frameGround_.n[2] * c.z);
-      *source = GroundSource::Roi;
-    } else {
-      *ground = frameGround_;
-      *source = GroundSource::Frame;
-      stats.add(Counter::FrameGroundFallback);
-    }
-    return true;
-  }
-  if (planes_.empty()) return false;
   // No frame ground: brick tops are above the ground, i.e. nearer the camera along the
   // normal, so the ground is the farthest plane parallel to the largest one.
   std::size_t best = 0;
@@ -263,46 +290,59 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     return RoiOutcome::TooClose;
   }
 
-  // Step 5: planes by repeated RANSAC, largest first. The seed mixes in the ROI so that
-  // the result of one ROI does not depend on which ROIs came before it.
-  planeLabels_.clear();
-  for (std::size_t i = 0; i < n; ++i) planeLabels_.push(kFree);
+  // Step 5: the ground. With a frame ground, the ground seen locally is the frame's plane
+  // at a local height: the densest band of the points' heights over the frame ground
+  // (step 5a). Only without one are planes extracted by repeated RANSAC, largest first
+  // (step 5b), and the ground chosen among them.
   planes_.clear();
   planeCentroids_.clear();
   planeInliers_.clear();
-  const std::uint64_t salt = (static_cast<std::uint64_t>(request.colorRoi[0]) << 48) ^
-                             (static_cast<std::uint64_t>(request.colorRoi[1]) << 32) ^
-                             (static_cast<std::uint64_t>(request.colorRoi[2]) << 16) ^
-                             static_cast<std::uint64_t>(request.colorRoi[3]) ^
-                             (static_cast<std::uint64_t>(request.classId) << 56);
-  SplitMix64 rng(mixSeed(params_.seed, salt));
-  const RansacParams rp = ransacParams();
-  std::size_t freeLeft = n;
-  while (freeLeft >= static_cast<std::size_t>(params_.minPlaneInliers)) {
-    if (planes_.full()) {
-      stats.add(Counter::PlaneCapacityReached);
-      break;
-    }
-    const PlaneFit fit = ransac_.fit(points_.span(), planeLabels_.span(), kFree,
-                                     static_cast<std::uint8_t>(planes_.size()), rp, rng);
-    if (fit.status != PlaneFitStatus::Ok) break;
-    planes_.push(fit.plane);
-    planeCentroids_.push(fit.centroid);
-    planeInliers_.push(fit.inliers);
-    freeLeft -= static_cast<std::size_t>(fit.inliers);
-    stats.add(Counter::PlanesFound);
-    // With a frame ground, the search ends at the first plane that is that ground seen
-    // locally (planes come largest first, and only the ground is needed): this saves the
-    // hopeless RANSAC runs on the leftover side-face points that cost most of an ROI.
-    if (frameGroundValid_ && matchesFrameGround(planes_.size() - 1)) break;
-  }
-  debug_.planes = static_cast<int>(planes_.size());
-
-  // Step 6: the ground.
   GroundSource source = GroundSource::None;
-  if (!chooseGround(&ground_, &source, stats)) {
-    stats.add(Counter::NoGround);
-    return RoiOutcome::NoGround;
+  if (frameGroundValid_) {
+    float offset = 0;
+    if (localGroundOffset(meanZ, request.classMap, &offset)) {
+      ground_ = frameGround_;
+      ground_.d -= offset;
+      source = GroundSource::Roi;
+      stats.add(Counter::PlanesFound);
+    } else {
+      ground_ = frameGround_;
+      source = GroundSource::Frame;
+      stats.add(Counter::FrameGroundFallback);
+    }
+    debug_.planes = source == GroundSource::Roi ? 1 : 0;
+  } else {
+    planeLabels_.clear();
+    for (std::size_t i = 0; i < n; ++i) planeLabels_.push(kFree);
+    // The seed mixes in the ROI so that the result of one ROI does not depend on which
+    // ROIs came before it.
+    const std::uint64_t salt = (static_cast<std::uint64_t>(request.colorRoi[0]) << 48) ^
+                               (static_cast<std::uint64_t>(request.colorRoi[1]) << 32) ^
+                               (static_cast<std::uint64_t>(request.colorRoi[2]) << 16) ^
+                               static_cast<std::uint64_t>(request.colorRoi[3]) ^
+                               (static_cast<std::uint64_t>(request.classId) << 56);
+    SplitMix64 rng(mixSeed(params_.seed, salt));
+    const RansacParams rp = ransacParams();
+    std::size_t freeLeft = n;
+    while (freeLeft >= static_cast<std::size_t>(params_.minPlaneInliers)) {
+      if (planes_.full()) {
+        stats.add(Counter::PlaneCapacityReached);
+        break;
+      }
+      const PlaneFit fit = ransac_.fit(points_.span(), planeLabels_.span(), kFree,
+                                       static_cast<std::uint8_t>(planes_.size()), rp, rng);
+      if (fit.status != PlaneFitStatus::Ok) break;
+      planes_.push(fit.plane);
+      planeCentroids_.push(fit.centroid);
+      planeInliers_.push(fit.inliers);
+      freeLeft -= static_cast<std::size_t>(fit.inliers);
+      stats.add(Counter::PlanesFound);
+    }
+    debug_.planes = static_cast<int>(planes_.size());
+    if (!chooseGround(&ground_, &source, stats)) {
+      stats.add(Counter::NoGround);
+      return RoiOutcome::NoGround;
+    }
   }
   debug_.groundSource = source;
   debug_.ground = ground_;

@@ -103,7 +103,8 @@ private:
   };
   float sigmaAt(float z) const { return params_.noiseRmsAt1mM * z * z; }
   RansacParams ransacParams() const;
-  bool matchesFrameGround(std::size_t planeIndex) const;
+  // The local ground's height over the frame ground near the ROI's points (step 5a).
+  bool localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset);
   bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
   // Tests order_[begin, end) as one brick top; an oversized one may be split (once) into
   // touching bricks of the class, each tested again as a `strip` (with tighter limits).
@@ -117,7 +118,6 @@ private:
   bool configured_ = false;
   GeometryParams params_;
   float cosMaxTilt_ = 1;
-  float cosGroundTilt_ = 1;
   int maxPlanes_ = 4;
   int maxClusters_ = 32;
   std::vector<ClassDims> classes_;  // sized in configure(), read-only afterwards
@@ -141,6 +141,9 @@ private:
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
+  FixedVector<std::uint8_t> groundUse_;  // point -> may be ground (not brick-coloured)
+  static constexpr int kGroundBins = 512;
+  int groundHist_[kGroundBins] = {};
   FixedVector<Plane> planes_;
   FixedVector<Point3f> planeCentroids_;
   FixedVector<int> planeInliers_;

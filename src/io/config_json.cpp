@@ -52,7 +52,6 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Float, areaToleranceFrac),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxTiltRad),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, groundMatchM),
-    CUBOID_CONFIG_FIELD(GeometryParams, Float, groundMatchTiltRad),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxStackLevels),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, silhouetteNoiseRatio),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxSplitBricks),
