@@ -814,7 +814,7 @@ bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, s
   std::uint32_t* first = order_.data() + begin;
   std::uint32_t* const last = order_.data() + end;
   for (int s = 0; s < parts; ++s) {
-    std::uint32_t* mid = s + 1 < parts ? std::partition(first, last, [&](std::uint32_t i) { return strip(i) == s; }) : last;
+    std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return strip(i) == s; });
     const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
     if (e - b >= static_cast<std::size_t>(params_.minClusterPoints))
       testCluster(request, b, e, /*strip=*/true, out, stats, confirmed);
