@@ -71,14 +71,60 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   return Status::ok();
 }
 
+namespace {
+
+// Per-channel split of the two-level index. cellFine[c] puts channel c's top five bits where
+// labelRgb() puts them in the 15-bit cell index (low half) and its low three bits where they
+// go in the 9-bit in-block index (bits 16..24). The three channels' fields never overlap, so
+// the sum of one entry per channel is exactly (fine << 16) | cell: three loads from a 3 KiB
+// table replace the eleven shifts, masks and ors that labelRgb() needs per pixel.
+struct CellFineTables {
+  std::uint32_t r[256], g[256], b[256];
+};
+
+constexpr CellFineTables makeCellFineTables() {
+  CellFineTables t{};
+  for (std::uint32_t c = 0; c < 256; ++c) {
+    t.r[c] = ((c >> 3) << 10) | (((c & 7) << 6) << 16);
+    t.g[c] = ((c >> 3) << 5) | (((c & 7) << 3) << 16);
+    t.b[c] = (c >> 3) | ((c & 7) << 16);
+  }
+  return t;
+}
+
+constexpr CellFineTables kCellFine = makeCellFineTables();
+
+// The label of one colour from the split index; equals ClassTable::labelRgb() (same cell,
+// same in-block index). Table pointers are passed in as locals so that the byte stores of the
+// caller, which may alias anything, do not force the compiler to reload them every pixel.
+inline std::uint8_t lookup(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t r,
+                           std::uint32_t g, std::uint32_t b) {
+  const std::uint32_t s = kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b];
+  return blocks[(static_cast<std::size_t>(cellBlock[s & 0x7FFFu]) << 9) | (s >> 16)];
+}
+
+}  // namespace
+
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
   if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
   const int w = rgb.width;
+  const std::uint16_t* const cellBlock = cellBlock_;
+  const std::uint8_t* const blocks = blocks_.data();
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
-    std::uint8_t* out = labels.row(y);
-    // Two dependent table reads a pixel and no branch, whatever the colours.
-    for (int x = 0; x < w; ++x, in += 3) out[x] = labelRgb(in[0], in[1], in[2]);
+    std::uint8_t* const out = labels.row(y);
+    // Four independent pixels an iteration: three small-table reads and two dependent
+    // table reads each, no branch on the colours. Results go out as one 4-byte store.
+    int x = 0;
+    for (; x + 4 <= w; x += 4, in += 12) {
+      std::uint8_t l[4];
+      l[0] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
+      l[1] = lookup(cellBlock, blocks, in[3], in[4], in[5]);
+      l[2] = lookup(cellBlock, blocks, in[6], in[7], in[8]);
+      l[3] = lookup(cellBlock, blocks, in[9], in[10], in[11]);
+      std::memcpy(out + x, l, 4);
+    }
+    for (; x < w; ++x, in += 3) out[x] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
   }
 }
 
@@ -87,13 +133,18 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
   if (yuyv.empty() || labels.empty() || yuyv.width != labels.width || yuyv.height != labels.height ||
       (yuyv.width & 1) != 0)
     return false;
+  const std::uint16_t* const cellBlock = cellBlock_;
+  const std::uint8_t* const blocks = blocks_.data();
   for (int y = 0; y < yuyv.height; ++y) {
     const std::uint8_t* in = yuyv.row(y);
-    std::uint8_t* out = labels.row(y);
-    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2).
+    std::uint8_t* const out = labels.row(y);
+    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2); yuvToRgb per pixel, as
+    // labelYuv() does, then the same split lookup as RGB.
     for (int x = 0; x < yuyv.width; x += 2, in += 4) {
-      out[x] = labelYuv(in[0], in[1], in[3]);
-      out[x + 1] = labelYuv(in[2], in[1], in[3]);
+      const Rgb8 p0 = yuvToRgb(in[0], in[1], in[3]);
+      const Rgb8 p1 = yuvToRgb(in[2], in[1], in[3]);
+      out[x] = lookup(cellBlock, blocks, p0.r, p0.g, p0.b);
+      out[x + 1] = lookup(cellBlock, blocks, p1.r, p1.g, p1.b);
     }
   }
   return true;
