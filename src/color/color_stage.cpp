@@ -53,8 +53,10 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
   // Step 3a: the outer contour. A contour longer than the capacity cannot be a brick's
   // outline at any sensible capacity (a convex blob's 8-connected contour is shorter than
   // 2 (w + h)); it is counted and the region dropped rather than judged on a fragment.
-  const ContourTrace trace = traceOuterContour(labeler_.componentMap(), c.id, c.startX, c.startY,
-                                               Span<PointI>(contour_.data(), contour_.capacity()));
+  // Traced on the 8-bit class map, which is equivalent for a connected component (contour.h)
+  // and lets the labeller skip painting its 32-bit component map.
+  const ContourTrace trace = traceOuterContour(classMap_.view().asConst(), static_cast<std::uint8_t>(c.classId + 1),
+                                               c.startX, c.startY, Span<PointI>(contour_.data(), contour_.capacity()));
   if (trace.truncated) {
     stats.add(Counter::TruncatedContours);
     return false;
@@ -143,8 +145,8 @@ bool ColorStage::spansFrame(const Candidate& k) const {
 
 int ColorStage::coveredPixels(const Candidate& c) {
   // Step 4a: count c's own pixels that fall in the union of the kept candidates' vote
-  // regions (see the class comment), row by row with a one-row coverage mask.
-  const ImageView<const std::int32_t> map = labeler_.componentMap();
+  // regions (see the class comment), row by row with a one-row coverage mask. c's pixels in
+  // a row are its runs there (ComponentLabeler::rowRuns), so no component map is needed.
   std::uint8_t* cover = rowCover_.data();
   int covered = 0;
   for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
@@ -172,8 +174,12 @@ int ColorStage::coveredPixels(const Candidate& c) {
       std::memset(cover + lo, 1, static_cast<std::size_t>(hi - lo + 1));
     }
     if (!any) continue;
-    const std::int32_t* ids = map.row(y);
-    for (int x = c.bbox[0]; x <= c.bbox[2]; ++x) covered += (ids[x] == c.componentId) & cover[x];
+    const Span<const ComponentLabeler::Run> runs = labeler_.rowRuns(y);
+    const Span<const std::int32_t> ids = labeler_.rowRunIds(y);
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      if (ids[r] != c.componentId) continue;
+      for (int x = runs[r].x0; x <= runs[r].x1; ++x) covered += cover[x];
+    }
   }
   return covered;
 }

@@ -43,6 +43,7 @@ Status ComponentLabeler::configure(int width, int height, int maxComponents) {
   rowStart_.reset(new std::int32_t[static_cast<std::size_t>(height) + 1]());
   stats_.reset(new ComponentStats[static_cast<std::size_t>(maxComponents)]());
   statCount_ = 0;
+  mapPainted_ = true;
   map_.allocate(width, height);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) map_.at(x, y) = -1;
@@ -79,10 +80,68 @@ void ComponentLabeler::unite(std::int32_t a, std::int32_t b) {
   uf_[a].size += uf_[b].size;
 }
 
+namespace {
+
+// Bytes of `diff` that are non-zero, as 0x80 in that byte (0 elsewhere). Exact: the low seven
+// bits of a byte plus 0x7F set its top bit iff they are non-zero, and never carry out of it.
+inline std::uint64_t nonZeroBytes(std::uint64_t diff) {
+  constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7Full;
+  return (((diff & kLow7) + kLow7) | diff) & ~kLow7;
+}
+
+}  // namespace
+
+std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t n) {
+  // Runs of equal non-zero labels, left to right. A run starts or ends only where a label
+  // differs from its left neighbour, so the row is read eight labels at a time and only those
+  // boundaries are visited (one step per boundary, none per pixel): a uniform word, which is
+  // most of a frame whether background or a brick's inside, costs one compare.
+  const int w = width_;
+  std::uint8_t cur = 0;  // label of the segment being walked (0 = background)
+  int start = 0;         // its first column
+  auto boundary = [&](int x) {
+    if (cur != 0) {
+      runs_[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(x - 1), cur};
+      uf_[n] = UfNode{n, x - start};
+      ++n;
+    }
+    cur = row[x];
+    start = x;
+  };
+  int x = 0;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  // Little endian: byte k of the word is column x + k, so (word << 8) | cur holds each
+  // column's left neighbour and the XOR's non-zero bytes are the boundaries, lowest first.
+  for (; x + 8 <= w; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, 8);
+    const std::uint64_t diff = word ^ ((word << 8) | cur);
+    if (diff == 0) continue;
+    for (std::uint64_t m = nonZeroBytes(diff); m != 0; m &= m - 1) boundary(x + (__builtin_ctzll(m) >> 3));
+  }
+#endif
+  // The row's tail (and every column on other byte orders): the same rule a label at a time.
+  for (; x < w; ++x)
+    if (row[x] != cur) boundary(x);
+  if (cur != 0) {
+    runs_[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(w - 1), cur};
+    uf_[n] = UfNode{n, w - start};
+    ++n;
+  }
+  return n;
+}
+
 ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint8_t>& classMap, int minAreaPx) {
   Counts counts;
   statCount_ = 0;
-  if (classMap.empty() || classMap.width != width_ || classMap.height != height_ || !runs_) return counts;
+  if (!runs_) return counts;
+  if (classMap.empty() || classMap.width != width_ || classMap.height != height_) {
+    // No regions: forget the last frame's runs too, so rowRuns() and componentMap() agree
+    // with the empty components().
+    for (int y = 0; y <= height_; ++y) rowStart_[y] = 0;
+    mapPainted_ = false;
+    return counts;
+  }
   const int w = width_;
 
   // Pass 1: runs of equal non-zero labels, row by row, each united with the runs of the row
@@ -90,41 +149,7 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   std::int32_t n = 0;
   for (int y = 0; y < height_; ++y) {
     rowStart_[y] = n;
-    const std::uint8_t* row = classMap.row(y);
-    int x = 0;
-    while (x < w) {
-      // Background is most of a frame: skip it eight bytes at a time.
-      while (x + 8 <= w) {
-        std::uint64_t word;
-        std::memcpy(&word, row + x, 8);
-        if (word != 0) break;
-        x += 8;
-      }
-      while (x < w && row[x] == 0) ++x;
-      if (x >= w) break;
-      const std::uint8_t c = row[x];
-      const int x0 = x++;
-      // The run's end: eight labels at a time against the label repeated in every byte;
-      // the first differing byte is the lowest non-zero byte of the XOR (little endian).
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-      const std::uint64_t pattern = 0x0101010101010101ull * c;
-      while (x + 8 <= w) {
-        std::uint64_t word;
-        std::memcpy(&word, row + x, 8);
-        const std::uint64_t diff = word ^ pattern;
-        if (diff != 0) {
-          x += __builtin_ctzll(diff) >> 3;
-          break;
-        }
-        x += 8;
-      }
-      if (x + 8 > w)
-#endif
-        while (x < w && row[x] == c) ++x;
-      runs_[n] = Run{static_cast<std::uint16_t>(x0), static_cast<std::uint16_t>(x - 1), c};
-      uf_[n] = UfNode{n, x - x0};
-      ++n;
-    }
+    n = extractRuns(classMap.row(y), n);
     if (y == 0) continue;
     // Merge with the previous row: both run lists are sorted by column.
     std::int32_t p = rowStart_[y - 1];
@@ -181,31 +206,15 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
     }
   }
 
-  // Pass 2b: statistics from closed-form run sums, and the component map. Only the span of
-  // each row that holds kept regions now, or held them last frame, is rewritten: background
-  // rows cost nothing (the map is -1 there already), which saves most of the 4-byte-a-pixel
-  // writes on a typical frame.
+  // Pass 2b: statistics from closed-form run sums, a run at a time. The component map is not
+  // painted here: the colour stage reads regions through their runs (rowRuns) and the class
+  // map, so the 4-byte-a-pixel map is only written when someone asks for it (componentMap).
   for (int y = 0; y < height_; ++y) {
-    const std::int32_t rBegin = rowStart_[y], rEnd = rowStart_[y + 1];
-    int lo = w, hi = -1;
-    for (std::int32_t r = rBegin; r < rEnd; ++r) {
-      if (runComp_[r] < 0) continue;
-      if (lo == w) lo = runs_[r].x0;
-      hi = runs_[r].x1;
-    }
-    const int a = lo < paintLo_[y] ? lo : paintLo_[y];
-    const int b = hi > paintHi_[y] ? hi : paintHi_[y];
-    paintLo_[y] = lo;
-    paintHi_[y] = hi;
-    if (a > b) continue;
-    std::int32_t* out = map_.row(y);
-    int x = a;
-    for (std::int32_t r = rBegin; r < rEnd; ++r) {
+    const std::int32_t rEnd = rowStart_[y + 1];
+    for (std::int32_t r = rowStart_[y]; r < rEnd; ++r) {
       const std::int32_t id = runComp_[r];
       if (id < 0) continue;
       const Run run = runs_[r];
-      for (; x < run.x0; ++x) out[x] = -1;
-      for (; x <= run.x1; ++x) out[x] = id;
       ComponentStats& s = stats_[id];
       const std::int64_t x0 = run.x0, x1 = run.x1, len = x1 - x0 + 1, yy = y;
       const std::int64_t sx = (x0 + x1) * len / 2;
@@ -224,9 +233,42 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       if (y < s.bbox[1]) s.bbox[1] = y;
       s.bbox[3] = y;
     }
+  }
+  mapPainted_ = false;
+  return counts;
+}
+
+ImageView<const std::int32_t> ComponentLabeler::componentMap() const {
+  if (mapPainted_ || !runs_) return map_.view().asConst();
+  // Paint the last label() result. Only the span of each row that holds kept regions now, or
+  // held them when the map was last painted, is rewritten: background rows cost nothing (the
+  // map is -1 there already).
+  const int w = width_;
+  for (int y = 0; y < height_; ++y) {
+    const std::int32_t rBegin = rowStart_[y], rEnd = rowStart_[y + 1];
+    int lo = w, hi = -1;
+    for (std::int32_t r = rBegin; r < rEnd; ++r) {
+      if (runComp_[r] < 0) continue;
+      if (lo == w) lo = runs_[r].x0;
+      hi = runs_[r].x1;
+    }
+    const int a = lo < paintLo_[y] ? lo : paintLo_[y];
+    const int b = hi > paintHi_[y] ? hi : paintHi_[y];
+    paintLo_[y] = lo;
+    paintHi_[y] = hi;
+    if (a > b) continue;
+    std::int32_t* out = map_.row(y);
+    int x = a;
+    for (std::int32_t r = rBegin; r < rEnd; ++r) {
+      const std::int32_t id = runComp_[r];
+      if (id < 0) continue;
+      for (; x < runs_[r].x0; ++x) out[x] = -1;
+      for (; x <= runs_[r].x1; ++x) out[x] = id;
+    }
     for (; x <= b; ++x) out[x] = -1;
   }
-  return counts;
+  mapPainted_ = true;
+  return map_.view().asConst();
 }
 
 }  // namespace cuboid

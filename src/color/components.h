@@ -61,8 +61,27 @@ public:
 
   /// Regions with an id, by id. Valid until the next label().
   Span<const ComponentStats> components() const { return Span<const ComponentStats>(stats_.get(), statCount_); }
-  /// Per pixel: the region id, or -1 (no class, small or dropped region).
-  ImageView<const std::int32_t> componentMap() const { return map_.view(); }
+  /// Per pixel: the region id, or -1 (no class, small or dropped region). The map is painted
+  /// from the runs on the first call after label() (O(pixels of kept regions), no heap), so
+  /// a frame loop that never asks for it never pays the 4-byte-a-pixel writes. Not
+  /// thread-safe against a concurrent label() or componentMap() on the same labeller.
+  ImageView<const std::int32_t> componentMap() const;
+
+  /// One horizontal run of equal non-zero class-map labels.
+  struct Run {
+    std::uint16_t x0, x1;  ///< inclusive columns
+    std::uint8_t cls;      ///< class map label
+  };
+  /// Row y's runs (0 <= y < height(); all classes, left to right) and, at the same index in
+  /// rowRunIds, each run's region id (-1: small or dropped). The pixels of region `id` in
+  /// row y are exactly the runs whose id is `id`. Valid until the next label().
+  Span<const Run> rowRuns(int y) const {
+    return Span<const Run>(runs_.get() + rowStart_[y], static_cast<std::size_t>(rowStart_[y + 1] - rowStart_[y]));
+  }
+  Span<const std::int32_t> rowRunIds(int y) const {
+    return Span<const std::int32_t>(runComp_.get() + rowStart_[y],
+                                    static_cast<std::size_t>(rowStart_[y + 1] - rowStart_[y]));
+  }
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -71,11 +90,8 @@ private:
     std::int32_t parent;  ///< parent run; a root is its own parent and has the smallest index of its set
     std::int32_t size;    ///< pixels of the set (meaningful at the root)
   };
-  struct Run {
-    std::uint16_t x0, x1;  ///< inclusive columns
-    std::uint8_t cls;      ///< class map label
-  };
-
+  /// Appends the runs of one class-map row at index n (uf_ singletons); returns the new count.
+  std::int32_t extractRuns(const std::uint8_t* row, std::int32_t n);
   std::int32_t find(std::int32_t i);
   void unite(std::int32_t a, std::int32_t b);
 
@@ -84,10 +100,12 @@ private:
   std::unique_ptr<UfNode[]> uf_;
   std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none
   std::unique_ptr<std::int32_t[]> rowStart_;  ///< first run of each row, height + 1 entries
-  std::unique_ptr<std::int32_t[]> paintLo_, paintHi_;  ///< per row: columns painted last frame
+  // The lazily painted map (componentMap() is logically const: it only caches).
+  mutable std::unique_ptr<std::int32_t[]> paintLo_, paintHi_;  ///< per row: columns painted in map_
+  mutable bool mapPainted_ = true;  ///< map_ shows the last label() (true: nothing labelled yet)
   std::unique_ptr<ComponentStats[]> stats_;
   int statCount_ = 0;
-  Image<std::int32_t> map_;
+  mutable Image<std::int32_t> map_;
 };
 
 }  // namespace cuboid

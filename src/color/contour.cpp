@@ -36,8 +36,11 @@ void RotatedRect::corners(float xs[4], float ys[4]) const {
   }
 }
 
-ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
-                               Span<PointI> out) {
+namespace {
+
+// One tracer for both label types (component ids, class labels); see contour.h.
+template <typename T>
+ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int startX, int startY, Span<PointI> out) {
   ContourTrace t;
   if (out.empty()) {
     t.truncated = true;
@@ -85,6 +88,18 @@ ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std:
     d = nd;
   }
   return t;
+}
+
+}  // namespace
+
+ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
+                               Span<PointI> out) {
+  return traceOuterContourOf(labels, id, startX, startY, out);
+}
+
+ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
+                               int startY, Span<PointI> out) {
+  return traceOuterContourOf(classMap, label, startX, startY, out);
 }
 
 int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,

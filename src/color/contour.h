@@ -41,6 +41,13 @@ struct ContourTrace {
 /// Outside the image counts as background. A single pixel gives one point.
 ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
                                Span<PointI> out);
+/// The same trace on a class map (0 = none), following the pixels labelled `label`. For a
+/// region that is an 8-connected component of equal labels this visits exactly the points of
+/// the component-map trace above: the tracer only ever tests 8-neighbours of region pixels,
+/// and such a neighbour carries `label` exactly when it belongs to the same component. So the
+/// colour stage traces on its 8-bit class map and never needs the 32-bit component map.
+ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
+                               int startY, Span<PointI> out);
 
 /// Douglas-Peucker simplification of a CLOSED contour with tolerance epsilonPx: the first
 /// point and the point farthest from it split the loop into two chains, each simplified with
