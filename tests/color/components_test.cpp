@@ -108,6 +108,25 @@ void expectMatchesFloodFill(Grid& g, int minArea) {
       s.bbox[3] = std::max(s.bbox[3], y);
     }
   }
+  // The runs the colour stage reads instead of the map: per row, the pixels of each run with
+  // an id are exactly the map's pixels of that id, runs sorted, disjoint and of one class.
+  for (int y = 0; y < g.h; ++y) {
+    std::vector<int> fromRuns(static_cast<std::size_t>(g.w), -1);
+    const Span<const ComponentLabeler::Run> runs = lab.rowRuns(y);
+    const Span<const std::int32_t> ids = lab.rowRunIds(y);
+    ASSERT_EQ(runs.size(), ids.size());
+    int lastX1 = -1;
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      ASSERT_GT(static_cast<int>(runs[r].x0), lastX1) << "row " << y;
+      ASSERT_LE(runs[r].x0, runs[r].x1);
+      lastX1 = runs[r].x1;
+      for (int x = runs[r].x0; x <= runs[r].x1; ++x) {
+        ASSERT_EQ(g.get(x, y), runs[r].cls) << "at " << x << "," << y;
+        fromRuns[static_cast<std::size_t>(x)] = ids[r];
+      }
+    }
+    for (int x = 0; x < g.w; ++x) ASSERT_EQ(fromRuns[static_cast<std::size_t>(x)], lab.componentMap().at(x, y)) << x << "," << y;
+  }
   for (int i = 0; i < kept; ++i) {
     const ComponentStats& a = lab.components()[static_cast<std::size_t>(i)];
     const ComponentStats& b = st[static_cast<std::size_t>(i)];
@@ -167,6 +186,48 @@ TEST(Components, FullFrameBlobAndEdgeCases) {
     for (int x = 0; x < chk.w; ++x) chk.set(x, y, static_cast<std::uint8_t>(((x + y) & 1) + 1));
   chk.sync();
   expectMatchesFloodFill(chk, 1);
+}
+
+TEST(Components, NarrowAndOddWidthsMatchFloodFill) {
+  // Widths below eight use only the label-at-a-time run scan; 8..19 mix the eight-label words
+  // with a tail of every length.
+  std::uint64_t seed = 500;
+  for (int w = 1; w <= 19; ++w) {
+    for (int percent : {30, 80}) {
+      Grid g = randomGrid(w, 13, 3, percent, w % 2 == 0, seed++);
+      expectMatchesFloodFill(g, 1);
+    }
+  }
+}
+
+TEST(Components, MapIsPaintedOnDemandForTheLastFrame) {
+  // The map is painted lazily from the runs; it must always show the last label() call,
+  // however many frames went by unread, and rows painted earlier must be cleared.
+  Grid a = randomGrid(45, 30, 2, 70, true, 71), b = randomGrid(45, 30, 2, 40, true, 72);
+  Grid c = randomGrid(45, 30, 3, 85, false, 73);
+  ComponentLabeler lab, fresh;
+  ASSERT_TRUE(lab.configure(45, 30, 2000).isOk());
+  ASSERT_TRUE(fresh.configure(45, 30, 2000).isOk());
+  (void)lab.label(a.img.view().asConst(), 3);
+  (void)lab.componentMap();
+  (void)lab.label(b.img.view().asConst(), 1);
+  (void)lab.label(c.img.view().asConst(), 2);
+  (void)fresh.label(c.img.view().asConst(), 2);
+  int painted = 0;
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 45; ++x) {
+      ASSERT_EQ(lab.componentMap().at(x, y), fresh.componentMap().at(x, y)) << x << "," << y;
+      painted += lab.componentMap().at(x, y) >= 0;
+    }
+  }
+  EXPECT_GT(painted, 100);
+  // A map of the wrong size leaves no regions: no runs, and a map of -1 only.
+  Image<std::uint8_t> other(44, 30);
+  EXPECT_EQ(lab.label(other.view().asConst(), 1).found, 0);
+  for (int y = 0; y < 30; ++y) {
+    EXPECT_EQ(lab.rowRuns(y).size(), 0u);
+    for (int x = 0; x < 45; ++x) ASSERT_EQ(lab.componentMap().at(x, y), -1) << x << "," << y;
+  }
 }
 
 TEST(Components, DifferentClassesNeverJoin) {
@@ -284,6 +345,16 @@ TEST(Contour, VisitsExactlyTheOuterBoundary) {
           }
         }
         ASSERT_EQ(got, outerBoundaryReference(lab.componentMap(), c.id)) << "component " << c.id;
+        // The class-map trace (what the colour stage runs) gives the very same point sequence.
+        std::vector<PointI> buf2(buf.size());
+        const ContourTrace t2 = traceOuterContour(g.img.view().asConst(), static_cast<std::uint8_t>(c.classId + 1),
+                                                  c.startX, c.startY, Span<PointI>(buf2.data(), buf2.size()));
+        ASSERT_EQ(t2.count, t.count);
+        ASSERT_FALSE(t2.truncated);
+        for (int i = 0; i < t.count; ++i) {
+          ASSERT_EQ(buf2[static_cast<std::size_t>(i)].x, buf[static_cast<std::size_t>(i)].x) << "component " << c.id;
+          ASSERT_EQ(buf2[static_cast<std::size_t>(i)].y, buf[static_cast<std::size_t>(i)].y) << "component " << c.id;
+        }
         ++checked;
       }
     }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "color/class_table.h"
 #include "reference_impls.h"
@@ -157,6 +158,46 @@ TEST(ClassTable, DefaultsRejectGreyWhiteAndDarkGround) {
   EXPECT_EQ(t.labelRgb(40, 180, 50), 2);    // green
   EXPECT_EQ(t.labelRgb(30, 60, 210), 3);    // blue
   EXPECT_EQ(t.labelRgb(250, 130, 20), 4);   // orange
+}
+
+TEST(ClassTable, ImageLabellingEqualsPerPixelLookupOnEveryColour) {
+  // labelImage / labelYuyvImage use their own split index (per-channel tables, four pixels a
+  // step); they must give labelRgb / labelYuv for every input. Every RGB colour: one image
+  // per red value, g = row, b = column; width 259 leaves a three-pixel tail after the 4-pixel
+  // steps. Every YUV triple: one YUYV image per u, v = row, the pair k holding y = 2k, 2k+1.
+  for (const std::vector<BrickClass>& classes : {Config::defaults().classes, overlappingClasses()}) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    Image<Rgb8> rgb(259, 256);
+    Image<std::uint8_t> labels(259, 256);
+    for (int r = 0; r < 256; ++r) {
+      for (int g = 0; g < 256; ++g)
+        for (int x = 0; x < 259; ++x)
+          rgb.at(x, g) = Rgb8{static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(x & 255)};
+      t.labelImage(rgb.view().asConst(), labels.view());
+      for (int g = 0; g < 256; ++g)
+        for (int x = 0; x < 259; ++x)
+          if (labels.at(x, g) != t.labelRgb(r, g, x & 255)) FAIL() << "rgb " << r << "," << g << "," << (x & 255);
+    }
+    std::vector<std::uint8_t> yuyv(512 * 256);
+    Image<std::uint8_t> yl(256, 256);
+    const ImageView<const std::uint8_t> view{256, 256, 512, yuyv.data()};
+    for (int u = 0; u < 256; ++u) {
+      for (int v = 0; v < 256; ++v) {
+        for (int k = 0; k < 128; ++k) {
+          std::uint8_t* p = &yuyv[static_cast<std::size_t>(v * 512 + 4 * k)];
+          p[0] = static_cast<std::uint8_t>(2 * k);
+          p[1] = static_cast<std::uint8_t>(u);
+          p[2] = static_cast<std::uint8_t>(2 * k + 1);
+          p[3] = static_cast<std::uint8_t>(v);
+        }
+      }
+      ASSERT_TRUE(t.labelYuyvImage(view, yl.view()));
+      for (int v = 0; v < 256; ++v)
+        for (int y = 0; y < 256; ++y)
+          if (yl.at(y, v) != t.labelYuv(y, u, v)) FAIL() << "yuv " << y << "," << u << "," << v;
+    }
+  }
 }
 
 TEST(ClassTable, RejectsBadConfiguration) {
