@@ -112,6 +112,17 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   // Little endian: byte k of the word is column x + k, so (word << 8) | cur holds each
   // column's left neighbour and the XOR's non-zero bytes are the boundaries, lowest first.
+  // Sixteen labels a step while nothing changes (one test for two words), then eight.
+  for (; x + 16 <= w; x += 16) {
+    std::uint64_t lo, hi;
+    std::memcpy(&lo, row + x, 8);
+    std::memcpy(&hi, row + x + 8, 8);
+    const std::uint64_t dLo = lo ^ ((lo << 8) | cur);
+    const std::uint64_t dHi = hi ^ ((hi << 8) | (lo >> 56));  // column x + 8's neighbour is lo's last byte
+    if ((dLo | dHi) == 0) continue;
+    for (std::uint64_t m = nonZeroBytes(dLo); m != 0; m &= m - 1) boundary(x + (__builtin_ctzll(m) >> 3));
+    for (std::uint64_t m = nonZeroBytes(dHi); m != 0; m &= m - 1) boundary(x + 8 + (__builtin_ctzll(m) >> 3));
+  }
   for (; x + 8 <= w; x += 8) {
     std::uint64_t word;
     std::memcpy(&word, row + x, 8);
