@@ -109,6 +109,35 @@ void BM_ClassLabelRgb(benchmark::State& state) {
   }
 }
 
+void BM_ClassLabelYuyv(benchmark::State& state) {
+  ClassTable table;
+  if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  Image<std::uint8_t> labels(kWidth, kHeight);
+  const Scenes& s = scenes();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::vector<std::uint8_t>& y = s.yuyv[i++ % s.yuyv.size()];
+    const bool ok = table.labelYuyvImage(ImageView<const std::uint8_t>{kWidth, kHeight, kWidth * 2u, y.data()}, labels.view());
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(labels.row(0));
+  }
+}
+
+// What the frame loop no longer pays: painting the 32-bit component map (on demand only).
+void BM_ComponentMapPaint(benchmark::State& state) {
+  ClassTable table;
+  if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  Image<std::uint8_t> labels(kWidth, kHeight);
+  table.labelImage(scenes().rgb[0].view(), labels.view());
+  ComponentLabeler lab;
+  if (!lab.configure(kWidth, kHeight, 4096).isOk()) state.SkipWithError("configure failed");
+  for (auto _ : state) {
+    const ComponentLabeler::Counts c = lab.label(labels.view().asConst(), 60);
+    benchmark::DoNotOptimize(c);
+    benchmark::DoNotOptimize(lab.componentMap().row(0));
+  }
+}
+
 void BM_Components(benchmark::State& state) {
   ClassTable table;
   if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
@@ -136,6 +165,8 @@ BENCHMARK(BM_ColorStageRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->Repo
 BENCHMARK(BM_ColorStageYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ColorStageSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassLabelRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassLabelYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ComponentMapPaint)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Components)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassTableConfigure)->Unit(benchmark::kMillisecond)->Iterations(3);
 

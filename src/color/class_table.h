@@ -24,6 +24,9 @@ namespace cuboid {
 /// in it. Cells whose colours all share one label point to a shared constant block, so only
 /// cells on a box boundary own a block (about 13 % with the defaults, ~2 MiB). The label is
 /// then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
+/// labelImage()/labelYuyvImage() form the same two indices from three 256-entry per-channel
+/// tables whose entries add up to (in-block index << 16) | cell index (no per-pixel shifts),
+/// four pixels a step; a test checks them against labelRgb()/labelYuv() on every input.
 /// configure() builds the tables by evaluating all 2^24 colours (set-up only). YUYV pixels
 /// are converted with yuvToRgb (BT.601) and then looked up.
 class ClassTable {

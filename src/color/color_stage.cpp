@@ -190,7 +190,7 @@ Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats)
   order_.clear();
   if (width_ == 0) return kept_.span();
 
-  // Step 1: class labels, one table read a pixel (RGB recordings or the camera's YUYV).
+  // Step 1: class labels, a few table reads a pixel (RGB recordings or the camera's YUYV).
   bool ok = false;
   if (frame.colorFormat == ColorFormat::Rgb8) {
     ok = !frame.rgb.empty() && frame.rgb.width == width_ && frame.rgb.height == height_;

@@ -34,8 +34,10 @@ struct Candidate {
 /// The colour stage. configure() sizes all memory; process() then never allocates.
 ///
 /// Pipeline of process() (numbered as in color_stage.cpp):
-///  1. label every pixel with its class (ClassTable: exact HSV boxes, one table read a pixel);
+///  1. label every pixel with its class (ClassTable: exact HSV boxes, a few table reads a pixel);
 ///  2. 8-connected components per class (ComponentLabeler), regions < minAreaPx dropped;
+///     the stage reads regions through their runs and the class map only, so the labeller's
+///     32-bit component map is painted only when componentMap() is called (debug, tests);
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
@@ -68,7 +70,8 @@ public:
   /// Last frame: class index + 1 per pixel, 0 for none.
   ImageView<const std::uint8_t> classMap() const { return classMap_.view(); }
   /// Last frame: component id per pixel (Candidate::componentId), -1 for none, a small
-  /// region, or one beyond capacities.maxComponents.
+  /// region, or one beyond capacities.maxComponents. Painted on the first call after
+  /// process() (ComponentLabeler::componentMap), not by process() itself.
   ImageView<const std::int32_t> componentMap() const { return labeler_.componentMap(); }
   /// Statistics of the last frame's components (by component id).
   Span<const ComponentStats> components() const { return labeler_.components(); }

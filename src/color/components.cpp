@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// ComponentLabeler: runs, union-find (parent/size interleaved), stats, component map.
+// ComponentLabeler: word-wise runs, union-find (parent/size interleaved), stats, on-demand map.
 #include "color/components.h"
 
 #include <cstring>

@@ -33,10 +33,12 @@ struct ComponentStats {
 };
 
 /// Labels the connected regions of a class map (0 = no class, k = class k-1), 8-connected,
-/// two different classes never joining. Two passes over horizontal runs: pass 1 links each
-/// run to the touching runs of the row above with a union-find whose nodes interleave parent
-/// and size (the size is the region's pixel count); pass 2 numbers the roots and paints the
-/// component map. No recursion, no heap after configure().
+/// two different classes never joining. Two passes over horizontal runs: pass 1 finds the runs
+/// eight or sixteen labels at a time (only where a label changes) and links each run to the
+/// touching runs of the row above with a union-find whose nodes interleave parent and size
+/// (the size is the region's pixel count); pass 2 numbers the roots and sums the statistics
+/// run by run. The component map is painted from the runs only when asked for
+/// (componentMap()). No recursion, no heap after configure().
 ///
 /// Memory: configure() sizes the run table for the worst case (every pixel its own run,
 /// width * height runs, 17 bytes each), so runs can never overflow; the only capacity of the
