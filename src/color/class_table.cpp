@@ -94,13 +94,57 @@ constexpr CellFineTables makeCellFineTables() {
 
 constexpr CellFineTables kCellFine = makeCellFineTables();
 
+// YUYV: yuvToRgb's clamp to 0..255 folded into the per-channel tables. A channel's
+// fixed-point value t (before clamping) is shifted up by kClampBias << 16 so that it is
+// never negative; then (t >> 16) - kClampBias is floor(t / 65536), and clamping that to
+// 0..255 is exactly yuvToRgb's "clamp t to [0, 255 << 16], then >> 16". The tables hold
+// kCellFine's entry of the clamped value, so a YUV pixel costs three adds, three shifts
+// and three small-table reads instead of a multiply and six compares.
+constexpr int kClampBias = 512;
+constexpr int kLumaMin = detail::kYuvLuma * (0 - 16) + detail::kYuvRound + (kClampBias << 16);
+constexpr int kLumaMax = detail::kYuvLuma * (255 - 16) + detail::kYuvRound + (kClampBias << 16);
+constexpr int kClampEntries = ((kLumaMax + detail::kYuvUb * 127) >> 16) + 1;
+// The extremes of each channel's biased value stay positive and inside 32 bits and the tables.
+static_assert(kLumaMin - detail::kYuvUb * 128 > 0, "bias too small: U->B term can go negative");
+static_assert(kLumaMin - detail::kYuvVr * 128 > 0, "bias too small: V->R term can go negative");
+static_assert(kLumaMin - detail::kYuvUg * 127 - detail::kYuvVg * 127 > 0, "bias too small: G terms");
+static_assert(kLumaMax + detail::kYuvUb * 127 < (1 << 30), "overflow");
+static_assert(kLumaMax + detail::kYuvVr * 127 < (kClampEntries << 16), "R beyond the table");
+static_assert(kLumaMax + detail::kYuvUg * 128 + detail::kYuvVg * 128 < (kClampEntries << 16), "G beyond the table");
+
+struct YuvTables {
+  std::int32_t luma[256];  ///< biased luma term of every Y
+  std::uint32_t r[kClampEntries], g[kClampEntries], b[kClampEntries];
+};
+
+constexpr YuvTables makeYuvTables() {
+  YuvTables t{};
+  for (int y = 0; y < 256; ++y) t.luma[y] = detail::kYuvLuma * (y - 16) + detail::kYuvRound + (kClampBias << 16);
+  for (int k = 0; k < kClampEntries; ++k) {
+    const int c = k - kClampBias < 0 ? 0 : (k - kClampBias > 255 ? 255 : k - kClampBias);
+    t.r[k] = kCellFine.r[c];
+    t.g[k] = kCellFine.g[c];
+    t.b[k] = kCellFine.b[c];
+  }
+  return t;
+}
+
+constexpr YuvTables kYuv = makeYuvTables();
+
 // The label of one colour from the split index; equals ClassTable::labelRgb() (same cell,
 // same in-block index). Table pointers are passed in as locals so that the byte stores of the
 // caller, which may alias anything, do not force the compiler to reload them every pixel.
+inline std::uint8_t lookupSum(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t s) {
+  return blocks[(static_cast<std::size_t>(cellBlock[s & 0x7FFFu]) << 9) | (s >> 16)];
+}
 inline std::uint8_t lookup(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t r,
                            std::uint32_t g, std::uint32_t b) {
-  const std::uint32_t s = kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b];
-  return blocks[(static_cast<std::size_t>(cellBlock[s & 0x7FFFu]) << 9) | (s >> 16)];
+  return lookupSum(cellBlock, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
+}
+// One YUV pixel: biased luma term c plus the pair's chroma terms (see kYuv).
+inline std::uint8_t lookupYuv(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::int32_t c,
+                              std::int32_t cr, std::int32_t cg, std::int32_t cb) {
+  return lookupSum(cellBlock, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
 }
 
 }  // namespace
@@ -138,13 +182,14 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
   for (int y = 0; y < yuyv.height; ++y) {
     const std::uint8_t* in = yuyv.row(y);
     std::uint8_t* const out = labels.row(y);
-    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2); yuvToRgb per pixel, as
-    // labelYuv() does, then the same split lookup as RGB.
+    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2), so its three terms are
+    // computed once; the clamp is in the tables (kYuv). Same result as labelYuv().
     for (int x = 0; x < yuyv.width; x += 2, in += 4) {
-      const Rgb8 p0 = yuvToRgb(in[0], in[1], in[3]);
-      const Rgb8 p1 = yuvToRgb(in[2], in[1], in[3]);
-      out[x] = lookup(cellBlock, blocks, p0.r, p0.g, p0.b);
-      out[x + 1] = lookup(cellBlock, blocks, p1.r, p1.g, p1.b);
+      const std::int32_t du = in[1] - 128, dv = in[3] - 128;
+      const std::int32_t cr = detail::kYuvVr * dv, cg = -detail::kYuvUg * du - detail::kYuvVg * dv;
+      const std::int32_t cb = detail::kYuvUb * du;
+      out[x] = lookupYuv(cellBlock, blocks, kYuv.luma[in[0]], cr, cg, cb);
+      out[x + 1] = lookupYuv(cellBlock, blocks, kYuv.luma[in[2]], cr, cg, cb);
     }
   }
   return true;

@@ -51,15 +51,23 @@ inline Hsv8 rgbToHsv(Rgb8 p) { return rgbToHsv(p.r, p.g, p.b); }
 /// R = 1.164383 (Y-16) + 1.596027 (V-128); G = 1.164383 (Y-16) - 0.391762 (U-128) - 0.812968 (V-128);
 /// B = 1.164383 (Y-16) + 2.017232 (U-128); 16 fractional bits, rounded, clamped to 0..255.
 /// Agrees with the double formula within 1 for every (Y, U, V) (hsv_test).
+namespace detail {
+/// The BT.601 coefficients of yuvToRgb in 16-bit fixed point (ClassTable's YUYV path uses
+/// the same ones): luma 1.164383, V->R 1.596027, U->G 0.391762, V->G 0.812968, U->B 2.017232.
+constexpr int kYuvLuma = 76309, kYuvVr = 104597, kYuvUg = 25675, kYuvVg = 53279, kYuvUb = 132201;
+constexpr int kYuvRound = 32768;
+}  // namespace detail
+
 inline Rgb8 yuvToRgb(int y, int u, int v) {
-  const int c = 76309 * (y - 16) + 32768;
+  const int c = detail::kYuvLuma * (y - 16) + detail::kYuvRound;
   const int du = u - 128, dv = v - 128;
   auto clampShift = [](int t) {
     t = t < 0 ? 0 : t;
     t = t > (255 << 16) ? (255 << 16) : t;
     return static_cast<std::uint8_t>(t >> 16);
   };
-  return Rgb8{clampShift(c + 104597 * dv), clampShift(c - 25675 * du - 53279 * dv), clampShift(c + 132201 * du)};
+  return Rgb8{clampShift(c + detail::kYuvVr * dv), clampShift(c - detail::kYuvUg * du - detail::kYuvVg * dv),
+              clampShift(c + detail::kYuvUb * du)};
 }
 
 /// Converts a whole image (debug output, tests). Sizes must match; nothing is allocated.
