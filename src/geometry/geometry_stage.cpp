@@ -146,20 +146,26 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const CameraCalibration& calib = reg_.calibration();
   const bool useMap = !classMap.empty() && classMap.width == calib.color.width && classMap.height == calib.color.height;
   const std::size_t n = points_.size();
+  // One pass: each point's height over the frame ground (kept in heights_ for step 7),
+  // whether it may be ground, and the histogram of those that may.
+  heights_.clear();
   groundUse_.clear();
+  const int mapW = classMap.width, mapH = classMap.height;
   for (std::size_t i = 0; i < n; ++i) {
+    const float h = frameGround_.signedDistance(points_[i]);
     bool brick = false;
     if (useMap) {
-      const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
-      for (int dy = -1; dy <= 1 && !brick; ++dy)
-        for (int dx = -1; dx <= 1 && !brick; ++dx) brick = classMap.contains(cu + dx, cv + dy) && classMap.at(cu + dx, cv + dy) != 0;
+      // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
+      const int cu = static_cast<int>(colorPx_[i].x + 0.5f), cv = static_cast<int>(colorPx_[i].y + 0.5f);
+      const int x0 = std::max(0, cu - 1), x1 = std::min(mapW - 1, cu + 1);
+      for (int y = std::max(0, cv - 1); y <= std::min(mapH - 1, cv + 1) && !brick; ++y) {
+        const std::uint8_t* labels = classMap.row(y);
+        for (int x = x0; x <= x1; ++x) brick = brick || labels[x] != 0;
+      }
     }
+    heights_.push(h);
     groundUse_.push(brick ? 0 : 1);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (groundUse_[i] == 0) continue;
-    const float h = frameGround_.signedDistance(points_[i]);
-    if (!(h > -reach && h < reach)) continue;
+    if (brick || !(h > -reach && h < reach)) continue;
     const int b = static_cast<int>((h + reach) / bin);
     if (b >= 0 && b < bins) ++groundHist_[b];
   }
@@ -180,7 +186,7 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   int used = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (groundUse_[i] == 0) continue;
-    const float h = frameGround_.signedDistance(points_[i]);
+    const float h = heights_[i];
     if (h >= lo && h < hi) {
       sum += static_cast<double>(h);
       ++used;
@@ -298,9 +304,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   planeCentroids_.clear();
   planeInliers_.clear();
   GroundSource source = GroundSource::None;
+  float frameOffset = 0;  // with a frame ground: heights_ holds heights over it (step 5a)
   if (frameGroundValid_) {
     float offset = 0;
     if (localGroundOffset(meanZ, request.classMap, &offset)) {
+      frameOffset = offset;
       ground_ = frameGround_;
       ground_.d -= offset;
       source = GroundSource::Roi;
@@ -375,11 +383,15 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   const bool useMap = !cmap.empty() && cmap.width == calib.color.width && cmap.height == calib.color.height;
   const auto want = static_cast<std::uint8_t>(request.classId + 1);
   groups_.clear();
-  heights_.clear();
+  if (!frameGroundValid_) {
+    heights_.clear();
+    for (std::size_t i = 0; i < n; ++i) heights_.push(ground_.signedDistance(points_[i]));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const Point3f& p = points_[i];
-    const float h = ground_.signedDistance(p);
-    heights_.push(h);
+    // Over the frame ground, the local ground lies frameOffset higher (0 without one).
+    if (frameGroundValid_) heights_[i] -= frameOffset;
+    const float h = heights_[i];
     std::uint8_t group = 0;
     // Nearest level; negative heights truncate to 0 and are dropped with it.
     const auto k = static_cast<int>(h / dims.heightM + 0.5f);
@@ -392,7 +404,8 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) group = 1;
     }
     if (group != 0 && useMap) {
-      const int cu = static_cast<int>(std::lround(colorPx_[i].x)), cv = static_cast<int>(std::lround(colorPx_[i].y));
+      // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
+      const int cu = static_cast<int>(colorPx_[i].x + 0.5f), cv = static_cast<int>(colorPx_[i].y + 0.5f);
       bool match = false;
       for (int dy = -1; dy <= 1 && !match; ++dy)
         for (int dx = -1; dx <= 1 && !match; ++dx)
