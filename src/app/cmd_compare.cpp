@@ -28,7 +28,8 @@ namespace cuboid::app {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--json] [--wall]\n"
+    "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--range MIN:MAX]\n"
+    "                      [--json] [--wall]\n"
     "\n"
     "Runs every approach on every recording and prints one table, one row per approach:\n"
     "  ours        the detector (colour candidates verified by depth geometry)\n"
@@ -42,6 +43,8 @@ constexpr const char* kUsage =
     "                 build tree next to this executable, bench/peers/)\n"
     "  --no-peers     skip the reference (the table says it was not run)\n"
     "  --config FILE  configuration for every approach (the peer gets the same file)\n"
+    "  --range MIN:MAX only bricks MIN..MAX metres from the camera are required (as in eval);\n"
+    "                 the others count as not visible\n"
     "  --json         one JSON object instead of the table (with per-distance tallies)\n"
     "  --wall         time frames by wall clock (the detectors' own \"ms\") instead of the\n"
     "                 default process CPU time, which a loaded machine distorts far less\n"
@@ -337,6 +340,7 @@ int runCompare(int argc, char** argv) {
   const char* configPath = nullptr;
   std::string peerPath;
   bool noPeers = false, json = false, wall = false;
+  double minRange = 0, maxRange = 1e9;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
@@ -349,6 +353,13 @@ int runCompare(int argc, char** argv) {
       wall = true;
     } else if (std::strcmp(a, "--no-peers") == 0) {
       noPeers = true;
+    } else if (std::strcmp(a, "--range") == 0) {
+      if (i + 1 >= argc || !parseDistanceRange(argv[i + 1], &minRange, &maxRange)) {
+        std::fprintf(stderr, "cuboid compare: --range \"%s\": expected MIN:MAX metres, MIN < MAX\n\n%s",
+                     i + 1 < argc ? argv[i + 1] : "", kUsage);
+        return kExitUsage;
+      }
+      ++i;
     } else if (std::strcmp(a, "--peers") == 0 || std::strcmp(a, "--config") == 0) {
       if (i + 1 >= argc) {
         std::fprintf(stderr, "cuboid compare: %s needs a value\n\n%s", a, kUsage);
@@ -396,7 +407,11 @@ int runCompare(int argc, char** argv) {
   if (!noPeers && peerPath.empty()) peerPath = defaultPeerPath();
   if (noPeers) rows[3].error = "--no-peers";
   else if (peerPath.empty()) rows[3].error = "cuboid_peers not found (build with -DCUBOID_BUILD_PEERS=ON or pass --peers)";
-  for (Approach& a : rows) a.ran = a.error.empty();
+  for (Approach& a : rows) {
+    a.ran = a.error.empty();
+    a.score.minRangeM = minRange;
+    a.score.maxRangeM = maxRange;
+  }
 
   for (const std::string& dir : recordings) {
     const std::string truthPath = dir + "/truth.jsonl";

@@ -126,15 +126,10 @@ int runEval(int argc, char** argv) {
       json = true;
     } else if (std::strcmp(a, "--range") == 0 && hasValue) {
       const char* v = argv[++i];
-      char* end = nullptr;
-      const double lo = std::strtod(v, &end);
-      const double hi = (end != v && *end == ':') ? std::strtod(end + 1, &end) : -1;
-      if (*end != '\0' || !(lo >= 0 && hi > lo)) {
+      if (!parseDistanceRange(v, &minRange, &maxRange)) {
         std::fprintf(stderr, "cuboid eval: --range \"%s\": expected MIN:MAX metres, MIN < MAX\n", v);
         return kExitUsage;
       }
-      minRange = lo;
-      maxRange = hi;
     } else if (const RunOption shared = parseRunOption(argc, argv, i, run, &error);
                shared == RunOption::Taken || shared == RunOption::BadValue) {
       if (shared == RunOption::BadValue) {

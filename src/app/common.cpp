@@ -57,6 +57,16 @@ Result<Config> loadConfig(const char* path) {
   return config;
 }
 
+bool parseDistanceRange(const char* text, double* minM, double* maxM) {
+  char* end = nullptr;
+  const double lo = std::strtod(text, &end);
+  const double hi = (end != text && *end == ':') ? std::strtod(end + 1, &end) : -1;
+  if (*end != '\0' || !(lo >= 0 && hi > lo)) return false;
+  *minM = lo;
+  *maxM = hi;
+  return true;
+}
+
 Result<FrameRange> parseFrameRange(const char* text) {
   FrameRange r;
   const char* colon = std::strchr(text, ':');

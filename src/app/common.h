@@ -29,6 +29,10 @@ struct FrameRange {
 };
 Result<FrameRange> parseFrameRange(const char* text);
 
+/// A distance range "MIN:MAX" in metres (0 <= MIN < MAX) for --range (eval, compare);
+/// false when the text is not one.
+bool parseDistanceRange(const char* text, double* minM, double* maxM);
+
 /// The options the recording commands (detect, eval, bench) share.
 struct RunOptions {
   const char* configPath = nullptr;  ///< --config FILE (argv storage); nullptr: built-in default

@@ -134,5 +134,20 @@ TEST(Compare, JsonHasEveryApproachAndDistanceBins) {
   EXPECT_NE(r.out.find("\"speed_vs_peer\": null"), std::string::npos) << r.out;
 }
 
+// --range as in eval: a range the brick is not in leaves nothing visible, so recall is
+// trivially 1 and the detection near it is ignored rather than scored; a bad range is usage.
+TEST(Compare, RangeLimitsTheRequiredBricks) {
+  const auto all = compare(tinyRecording() + " --no-peers --json", "cmp-range-all");
+  ASSERT_EQ(all.exitCode, 0) << all.err;
+  EXPECT_NE(all.out.find("\"visible\": 2"), std::string::npos) << all.out;
+  const auto none = compare(tinyRecording() + " --no-peers --json --range 5:6", "cmp-range-far");
+  ASSERT_EQ(none.exitCode, 0) << none.err;
+  EXPECT_EQ(none.out.find("\"visible\": 2"), std::string::npos) << none.out;
+  EXPECT_NE(none.out.find("\"visible\": 0"), std::string::npos) << none.out;
+  const auto bad = compare(tinyRecording() + " --no-peers --range 6:5", "cmp-range-bad");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("--range \"6:5\""), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace cuboid
