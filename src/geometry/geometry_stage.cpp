@@ -11,6 +11,8 @@ namespace {
 constexpr std::uint8_t kFree = 0xFF;
 // Outline quantile: robust to single stray points; corrected exactly for uniform sampling.
 constexpr float kOutlineQuantile = 0.01f;
+// Cells of the coarse pass that narrows an ROI's depth box to the depths seen (step 1b).
+constexpr long kProbeCells = 256;
 // A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
 // this many sigma outside the edge (solved numerically for side/sigma around 10).
 constexpr float kEdgeBlurSigmas = 0.9f;
@@ -227,7 +229,48 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
 
   // Step 1: the depth pixels that can see the colour box at any depth in range (the
   // sensors are ~15 mm apart, so the box shifts with depth; D435.md sec. 6).
-  const PixelBox box = reg_.colorRoiToDepthBox(request.colorRoi, params_.minDepthM * 0.5f, params_.maxDepthM);
+  PixelBox box = reg_.colorRoiToDepthBox(request.colorRoi, params_.minDepthM * 0.5f, params_.maxDepthM);
+  if (box.empty()) {
+    debug_.depthBox = box;
+    return RoiOutcome::NoDepth;
+  }
+  // Step 1b: that box is wide (the shift between 0.15 m and 8 m is ~40 depth pixels), and
+  // its cells outside the colour box would cost work and the point budget for nothing. A
+  // coarse pass finds the depths actually seen through the colour box, and the box is
+  // narrowed to those (+-5 %).
+  {
+    const float cx0 = static_cast<float>(request.colorRoi[0]) - 0.5f, cx1 = static_cast<float>(request.colorRoi[2]) + 0.5f;
+    const float cy0 = static_cast<float>(request.colorRoi[1]) - 0.5f, cy1 = static_cast<float>(request.colorRoi[3]) + 0.5f;
+    const long w0 = box.x1 - box.x0 + 1, h0 = box.y1 - box.y0 + 1;
+    int coarse = 1;
+    while ((w0 / coarse) * (h0 / coarse) > kProbeCells) ++coarse;
+    float zLo = 1e9f, zHi = 0;
+    for (int v = box.y0 + coarse / 2; v <= box.y1; v += coarse) {
+      const std::uint16_t* row = depth.row(v);
+      for (int u = box.x0 + coarse / 2; u <= box.x1; u += coarse) {
+        if (row[u] == 0) continue;
+        const Point3f p = reg_.deprojectDepth(u, v, row[u]);
+        if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
+        float cu = 0, cv = 0;
+        reg_.depthPointToColor(p, &cu, &cv);
+        if (!(cu >= cx0 && cu <= cx1 && cv >= cy0 && cv <= cy1)) continue;
+        zLo = std::min(zLo, p.z);
+        zHi = std::max(zHi, p.z);
+      }
+    }
+    if (zHi > 0) {
+      const PixelBox tight = reg_.colorRoiToDepthBox(request.colorRoi, 0.95f * zLo, 1.05f * zHi);
+      // A few pixels of slack keep cells outside the colour box around it, which the
+      // partial-top test (step 10a) looks for.
+      constexpr int kSlackPx = 4;
+      if (!tight.empty()) {
+        box.x0 = std::max(box.x0, tight.x0 - kSlackPx);
+        box.y0 = std::max(box.y0, tight.y0 - kSlackPx);
+        box.x1 = std::min(box.x1, tight.x1 + kSlackPx);
+        box.y1 = std::min(box.y1, tight.y1 + kSlackPx);
+      }
+    }
+  }
   debug_.depthBox = box;
   if (box.empty()) return RoiOutcome::NoDepth;
 

@@ -116,7 +116,8 @@ void centreErrorSweep(bool useClassMap) {
         const RoiRun run = runScene(scene, 0, -1, useClassMap);
         if (!fullyInColour(scene, 0)) {
           // The top is cut by the colour image border: it must not be confirmed.
-          EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "partial top confirmed";
+          EXPECT_NE(run.outcome, RoiOutcome::Confirmed) << "partial top confirmed: camera " << view.height << " m, pitch "
+                                                        << view.pitch << ", class " << cls << ", yaw " << box.yawRad;
           continue;
         }
         ++tried;
@@ -495,6 +496,29 @@ TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
   }
   EXPECT_GE(confirmedWithout, 3);
   EXPECT_GE(rejectedWith, confirmedWithout);
+}
+
+// The ROI's depth box is narrowed to the depths seen through the colour box (step 1b):
+// at 2 m it is at least 10 % narrower than the box for every depth in range (measured: 172 ->
+// 138 columns), and the top is still confirmed where it is.
+TEST(GeometryStage, DepthBoxIsNarrowedToTheDepthsSeen) {
+  SynthBox red;
+  red.yawRad = 0.4f;
+  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, red);
+  const RoiRun run = runScene(scene, 0);
+  ASSERT_EQ(run.outcome, RoiOutcome::Confirmed) << roiOutcomeName(run.outcome);
+  EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(0)), 0.02f);
+  DepthRegistration reg;
+  reg.configure(scene.calib);
+  int roi[4];
+  scene.colorRoi(0, roi);
+  const Config config = Config::defaults();
+  const PixelBox wide = reg.colorRoiToDepthBox(roi, 0.5f * config.geometry.minDepthM, config.geometry.maxDepthM);
+  const PixelBox& used = run.debug.depthBox;
+  EXPECT_GE(used.x0, wide.x0);
+  EXPECT_LE(used.x1, wide.x1);
+  EXPECT_LT(10 * (used.x1 - used.x0), 9 * (wide.x1 - wide.x0)) << "wide " << wide.x0 << ".." << wide.x1 << ", used "
+                                                             << used.x0 << ".." << used.x1;
 }
 
 TEST(GeometryStage, SameSeedSameResult) {
