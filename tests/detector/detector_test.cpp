@@ -186,12 +186,14 @@ TEST(Detector, RealScenesWithoutBricksGiveNoDetections) {
 // Accuracy on fresh synthetic scenes (not the ones used for tuning): precision, recall and
 // centre error against the generator's truth, scored by RECORDING.md's rules.
 void expectAccuracy(const char* scene, std::uint64_t seed, int count, double minPrecision, double minRecall,
-                    double maxMeanErrorM) {
+                    double maxMeanErrorM, double minRangeM = 0, double maxRangeM = 1e9) {
   CameraCalibration calib;
   const std::vector<Rendered> frames = render(scene, seed, count, &calib);
   Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
   ASSERT_TRUE(d.isOk());
   eval::Score score;
+  score.minRangeM = minRangeM;
+  score.maxRangeM = maxRangeM;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const FrameResult r = d.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i)));
     const std::string text = line(*d.value(), r);
@@ -215,6 +217,10 @@ TEST(DetectorAccuracy, EasyScenes) { expectAccuracy("easy", 101, 6, 1.0, 0.95, 0
 // ground (22 of 30 before).
 TEST(DetectorAccuracy, MediumScenes) { expectAccuracy("medium", 102, 8, 0.995, 0.86, 0.02); }
 TEST(DetectorAccuracy, CloseScenes) { expectAccuracy("close", 103, 6, 1.0, 0.90, 0.02); }
+// Hard and far scenes at issue 5's working range (0.3-6 m, as `cuboid eval --range 0.3:6`).
+// Floors below the measured 22/23 and 13/16, above what this stop started from.
+TEST(DetectorAccuracy, HardScenesInRange) { expectAccuracy("hard", 104, 8, 0.995, 0.90, 0.03, 0.3, 6.0); }
+TEST(DetectorAccuracy, FarScenesInRange) { expectAccuracy("far", 105, 8, 0.995, 0.75, 0.03, 0.3, 6.0); }
 
 }  // namespace
 }  // namespace cuboid
