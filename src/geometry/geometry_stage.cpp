@@ -26,6 +26,22 @@ float dot3(const float a[3], const Point3f& p) { return a[0] * p.x + a[1] * p.y 
 
 float clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
 
+// The labels of the 3x3 window around the colour pixel nearest (x, y), clamped to the image
+// (a clamped neighbour repeats one already in the window): `test` on each, true if any.
+// Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
+template <typename Test>
+bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Test test) {
+  const int cu = static_cast<int>(x + 0.5f), cv = static_cast<int>(y + 0.5f);
+  const int w1 = map.width - 1, h1 = map.height - 1;
+  const int xc = cu < 0 ? 0 : (cu > w1 ? w1 : cu), yc = cv < 0 ? 0 : (cv > h1 ? h1 : cv);
+  const int xl = xc > 0 ? xc - 1 : 0, xr = xc < w1 ? xc + 1 : w1;
+  const int yt = yc > 0 ? yc - 1 : 0, yb = yc < h1 ? yc + 1 : h1;
+  const std::uint8_t* rows[3] = {map.row(yt), map.row(yc), map.row(yb)};
+  bool any = false;
+  for (const std::uint8_t* r : rows) any = any || test(r[xl]) || test(r[xc]) || test(r[xr]);
+  return any;
+}
+
 }  // namespace
 
 const char* roiOutcomeName(RoiOutcome o) {
@@ -152,22 +168,17 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   // whether it may be ground, and the histogram of those that may.
   heights_.clear();
   groundUse_.clear();
-  const int mapW = classMap.width, mapH = classMap.height;
   for (std::size_t i = 0; i < n; ++i) {
     const float h = frameGround_.signedDistance(points_[i]);
+    const bool inReach = h > -reach && h < reach;
     bool brick = false;
-    if (useMap) {
-      // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
-      const int cu = static_cast<int>(colorPx_[i].x + 0.5f), cv = static_cast<int>(colorPx_[i].y + 0.5f);
-      const int x0 = std::max(0, cu - 1), x1 = std::min(mapW - 1, cu + 1);
-      for (int y = std::max(0, cv - 1); y <= std::min(mapH - 1, cv + 1) && !brick; ++y) {
-        const std::uint8_t* labels = classMap.row(y);
-        for (int x = x0; x <= x1; ++x) brick = brick || labels[x] != 0;
-      }
-    }
+    // Only points within reach can be ground; the others skip the look-up (their flag is
+    // never read: the mean below takes heights inside the chosen window only).
+    if (useMap && inReach)
+      brick = anyLabelNear(classMap, colorPx_[i].x, colorPx_[i].y, [](std::uint8_t l) { return l != 0; });
     heights_.push(h);
     groundUse_.push(brick ? 0 : 1);
-    if (brick || !(h > -reach && h < reach)) continue;
+    if (brick || !inReach) continue;
     const int b = static_cast<int>((h + reach) / bin);
     if (b >= 0 && b < bins) ++groundHist_[b];
   }
@@ -183,7 +194,7 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
     }
   }
   if (best < 0 || bestCount < params_.minPlaneInliers) return false;
-  const float lo = -reach + static_cast<float>(best) * bin, hi = lo + static_cast<float>(span) * bin;
+  const float lo = -reach + static_cast<float>(best) * bin, hi = std::min(reach, lo + static_cast<float>(span) * bin);
   double sum = 0;
   int used = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -446,15 +457,9 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       // kept apart by the 3-D distance test; each cluster's level comes from its median.
       if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) group = 1;
     }
-    if (group != 0 && useMap) {
-      // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
-      const int cu = static_cast<int>(colorPx_[i].x + 0.5f), cv = static_cast<int>(colorPx_[i].y + 0.5f);
-      bool match = false;
-      for (int dy = -1; dy <= 1 && !match; ++dy)
-        for (int dx = -1; dx <= 1 && !match; ++dx)
-          match = cmap.contains(cu + dx, cv + dy) && cmap.at(cu + dx, cv + dy) == want;
-      if (!match) group = 0;
-    }
+    if (group != 0 && useMap &&
+        !anyLabelNear(cmap, colorPx_[i].x, colorPx_[i].y, [want](std::uint8_t l) { return l == want; }))
+      group = 0;
     groups_.push(group);
   }
 
