@@ -26,6 +26,16 @@ float dot3(const float a[3], const Point3f& p) { return a[0] * p.x + a[1] * p.y 
 
 float clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
 
+// The q- and (1-q)-quantiles of v[0, n) (reordered), n >= 1.
+void quantilePair(float* v, std::size_t n, float q, float* lo, float* hi) {
+  const auto l = static_cast<std::size_t>(q * static_cast<float>(n - 1));
+  const std::size_t h = n - 1 - l;
+  std::nth_element(v, v + l, v + n);
+  *lo = v[l];
+  std::nth_element(v, v + h, v + n);
+  *hi = v[h];
+}
+
 // The labels of the 3x3 window around the colour pixel nearest (x, y), clamped to the image
 // (a clamped neighbour repeats one already in the window): `test` on each, true if any.
 // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
@@ -210,8 +220,7 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   return true;
 }
 
-bool GeometryStage::chooseGround(Plane* ground, GroundSource* source, FrameStats& stats) {
-  (void)stats;
+bool GeometryStage::chooseGround(Plane* ground, GroundSource* source) {
   if (planes_.empty()) return false;
   const float cosTilt = cosMaxTilt_;
   auto parallel = [cosTilt](const Plane& a, const Plane& b) {
@@ -238,6 +247,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     return RoiOutcome::NoDepth;
   const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
 
+  // A colour pixel inside the colour box (pixel edges, so a one-pixel box still has area).
+  const float roiX0 = static_cast<float>(request.colorRoi[0]) - 0.5f, roiX1 = static_cast<float>(request.colorRoi[2]) + 0.5f;
+  const float roiY0 = static_cast<float>(request.colorRoi[1]) - 0.5f, roiY1 = static_cast<float>(request.colorRoi[3]) + 0.5f;
+  auto inColorBox = [&](float cu, float cv) { return cu >= roiX0 && cu <= roiX1 && cv >= roiY0 && cv <= roiY1; };
+
   // Step 1: the depth pixels that can see the colour box at any depth in range (the
   // sensors are ~15 mm apart, so the box shifts with depth; D435.md sec. 6).
   PixelBox box = reg_.colorRoiToDepthBox(request.colorRoi, params_.minDepthM * 0.5f, params_.maxDepthM);
@@ -250,8 +264,6 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // coarse pass finds the depths actually seen through the colour box, and the box is
   // narrowed to those (+-5 %).
   {
-    const float cx0 = static_cast<float>(request.colorRoi[0]) - 0.5f, cx1 = static_cast<float>(request.colorRoi[2]) + 0.5f;
-    const float cy0 = static_cast<float>(request.colorRoi[1]) - 0.5f, cy1 = static_cast<float>(request.colorRoi[3]) + 0.5f;
     const long w0 = box.x1 - box.x0 + 1, h0 = box.y1 - box.y0 + 1;
     int coarse = 1;
     while ((w0 / coarse) * (h0 / coarse) > kProbeCells) ++coarse;
@@ -264,7 +276,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
         float cu = 0, cv = 0;
         reg_.depthPointToColor(p, &cu, &cv);
-        if (!(cu >= cx0 && cu <= cx1 && cv >= cy0 && cv <= cy1)) continue;
+        if (!inColorBox(cu, cv)) continue;
         zLo = std::min(zLo, p.z);
         zHi = std::max(zHi, p.z);
       }
@@ -306,8 +318,6 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cells_.clear();
   cellOf_.clear();
   colorPx_.clear();
-  const float roiX0 = static_cast<float>(request.colorRoi[0]) - 0.5f, roiX1 = static_cast<float>(request.colorRoi[2]) + 0.5f;
-  const float roiY0 = static_cast<float>(request.colorRoi[1]) - 0.5f, roiY1 = static_cast<float>(request.colorRoi[3]) + 0.5f;
   double sumZ = 0, sumX = 0, sumY = 0;
   for (int gy = 0; gy < gridH_; ++gy) {
     const int v = box.y0 + gy * stride;
@@ -320,7 +330,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         const Point3f p = reg_.deprojectDepth(u, v, row[u]);
         float cu = 0, cv = 0;
         reg_.depthPointToColor(p, &cu, &cv);
-        if (!(cu >= roiX0 && cu <= roiX1 && cv >= roiY0 && cv <= roiY1)) {
+        if (!inColorBox(cu, cv)) {
           cell = PointGrid::kOutside;
         } else if (p.z > 0 && p.z <= params_.maxDepthM && points_.size() < points_.capacity()) {
           cell = static_cast<std::int32_t>(points_.size());
@@ -401,7 +411,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       stats.add(Counter::PlanesFound);
     }
     debug_.planes = static_cast<int>(planes_.size());
-    if (!chooseGround(&ground_, &source, stats)) {
+    if (!chooseGround(&ground_, &source)) {
       stats.add(Counter::NoGround);
       return RoiOutcome::NoGround;
     }
@@ -597,17 +607,11 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   if (haveRect) {
     const float ux = std::cos(rect.angleRad), uy = std::sin(rect.angleRad);
     const float q = std::max(kOutlineQuantile, 2.0f / static_cast<float>(fn));
-    const auto lo = static_cast<std::size_t>(q * static_cast<float>(fn - 1));
-    const std::size_t hi = fn - 1 - lo;
     float ext[2][2];
     for (int axis = 0; axis < 2; ++axis) {
       scratch_.clear();
       for (const Point2f& p : flat_) scratch_.push(axis == 0 ? p.x * ux + p.y * uy : -p.x * uy + p.y * ux);
-      float* a = scratch_.data();
-      std::nth_element(a, a + lo, a + fn);
-      ext[axis][0] = a[lo];
-      std::nth_element(a, a + hi, a + fn);
-      ext[axis][1] = a[hi];
+      quantilePair(scratch_.data(), fn, q, &ext[axis][0], &ext[axis][1]);
     }
     const float scale = 1.0f / (1.0f - 2.0f * q);
     const float mu = 0.5f * (ext[0][0] + ext[0][1]), mv = 0.5f * (ext[1][0] + ext[1][1]);
@@ -660,15 +664,11 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       }
       const std::size_t sn = scratch_.size();
       if (sn >= static_cast<std::size_t>(params_.minClusterPoints)) {
-        const auto slo = static_cast<std::size_t>(q * static_cast<float>(sn - 1));
-        const std::size_t shi = sn - 1 - slo;
         float m[2];
         for (int axis = 0; axis < 2; ++axis) {
-          float* v = axis == 0 ? scratch_.data() : scratch2_.data();
-          std::nth_element(v, v + slo, v + sn);
-          const float vlo = v[slo];
-          std::nth_element(v, v + shi, v + sn);
-          m[axis] = 0.5f * (vlo + v[shi]);
+          float vlo = 0, vhi = 0;
+          quantilePair(axis == 0 ? scratch_.data() : scratch2_.data(), sn, q, &vlo, &vhi);
+          m[axis] = 0.5f * (vlo + vhi);
         }
         rect.cx = m[0] * ux - m[1] * uy;
         rect.cy = m[0] * uy + m[1] * ux;

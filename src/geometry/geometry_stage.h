@@ -105,7 +105,7 @@ private:
   RansacParams ransacParams() const;
   // The local ground's height over the frame ground near the ROI's points (step 5a).
   bool localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset);
-  bool chooseGround(Plane* ground, GroundSource* source, FrameStats& stats);
+  bool chooseGround(Plane* ground, GroundSource* source);
   // Tests order_[begin, end) as one brick top; an oversized one may be split (once) into
   // touching bricks of the class, each tested again as a `strip` (with tighter limits).
   void testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, bool strip,
