@@ -16,6 +16,7 @@ const char* counterName(Counter c) {
     case Counter::DroppedRegions: return "dropped_regions";
     case Counter::RoisProcessed: return "rois";
     case Counter::TooClose: return "too_close";
+    case Counter::TooSmallForDepth: return "too_small_for_depth";
     case Counter::PointsUsed: return "points_used";
     case Counter::DroppedPoints: return "dropped_points";
     case Counter::PlanesFound: return "planes";

@@ -58,6 +58,7 @@ const char* roiOutcomeName(RoiOutcome o) {
   switch (o) {
     case RoiOutcome::Confirmed: return "confirmed";
     case RoiOutcome::TooClose: return "too_close";
+    case RoiOutcome::TooSmall: return "too_small";
     case RoiOutcome::NoDepth: return "no_depth";
     case RoiOutcome::NoGround: return "no_ground";
     case RoiOutcome::Rejected: return "rejected";
@@ -282,6 +283,21 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       }
     }
     if (zHi > 0) {
+      // Too small for a top: a confirmed top lies wholly inside the colour box (step 10a),
+      // and whatever its tilt it holds a segment of its width W parallel to the image
+      // plane, at a depth of at most zHi. That segment spans at least W f / zHi pixels, so
+      // the box's longer side is at least W f / (sqrt(2) zHi) (the segment diagonal). W is
+      // taken at its smallest accepted value (the size tolerances of step 10c), so no top
+      // that could pass is lost here; small colour specks near the camera skip the rest.
+      const float minWidthM = dims.widthM * (1.0f - params_.sizeToleranceFrac) - params_.sizeToleranceM;
+      const float boxPx = static_cast<float>(std::max(request.colorRoi[2] - request.colorRoi[0] + 1,
+                                                      request.colorRoi[3] - request.colorRoi[1] + 1));
+      const float focalPx = static_cast<float>(std::min(calib.color.fx, calib.color.fy));
+      if (minWidthM > 0 && boxPx * zHi * 1.41421356f < minWidthM * focalPx) {
+        debug_.depthBox = box;
+        stats.add(Counter::TooSmallForDepth);
+        return RoiOutcome::TooSmall;
+      }
       const PixelBox tight = reg_.colorRoiToDepthBox(request.colorRoi, 0.95f * zLo, 1.05f * zHi);
       // A few pixels of slack keep cells outside the colour box around it, which the
       // partial-top test (step 10a) looks for.

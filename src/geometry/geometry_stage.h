@@ -30,6 +30,7 @@ struct RoiRequest {
 enum class RoiOutcome {
   Confirmed,  ///< at least one brick top of the class was found
   TooClose,   ///< mean depth below GeometryParams::minDepthM: region only
+  TooSmall,   ///< the colour box cannot hold the class's top face at the depth seen
   NoDepth,    ///< too few valid depth points (or bad input: class id, image size)
   NoGround,   ///< no ground plane in the ROI and none for the frame
   Rejected,   ///< ground found but no cluster passed the brick-top test

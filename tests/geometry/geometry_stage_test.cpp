@@ -498,6 +498,64 @@ TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
   EXPECT_GE(rejectedWith, confirmedWithout);
 }
 
+// A colour box too small to hold its class's top face at the depth seen through it is
+// dropped before any plane or cluster work (step 1b): a speck in the middle of a red top at
+// 1.2 m is counted as too small, while the brick's own box, over a spread of distances
+// (1-6 m range) and yaws, is never held back by that test and is still confirmed.
+TEST(GeometryStage, SmallBoxesForTheirDepthSkipTheGeometry) {
+  SynthBox red;
+  red.yawRad = 0.3f;
+  const SynthScene near = sceneWithBrick(1.2f, 1.2f, red);
+  Image<std::uint16_t> depth;
+  near.renderDepth(depth);
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), near.calib).isOk());
+  FrameStats stats;
+  FixedVector<Detection> out(8);
+  stage.beginFrame(depth.view().asConst(), stats);
+  RoiRequest req;
+  req.classId = 0;
+  int full[4];
+  near.colorRoi(0, full);
+  const int cx = (full[0] + full[2]) / 2, cy = (full[1] + full[3]) / 2;
+  const int speck[4] = {cx - 8, cy - 8, cx + 8, cy + 8};
+  std::copy(speck, speck + 4, req.colorRoi);
+  EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::TooSmall);
+  EXPECT_EQ(stats.get(Counter::TooSmallForDepth), 1u);
+  EXPECT_EQ(stats.get(Counter::PointsUsed), 0u) << "no points are collected for a box held back";
+  EXPECT_TRUE(out.empty());
+
+  int confirmed = 0, views = 0;
+  for (int k = 0; k < 10; ++k) {
+    SynthBox box;
+    box.classId = k % 2 == 0 ? 0 : 1;
+    box.lengthM = box.classId == 0 ? 0.3f : 0.6f;
+    box.yawRad = -1.4f + 0.3f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(0.9f + 0.5f * static_cast<float>(k), 0.7f + 0.07f * static_cast<float>(k), box);
+    scene.seed = static_cast<std::uint64_t>(700 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++views;
+    const RoiRun run = runScene(scene, 0);
+    EXPECT_NE(run.outcome, RoiOutcome::TooSmall) << "view " << k;
+    EXPECT_EQ(run.stats.get(Counter::TooSmallForDepth), 0u) << "view " << k;
+    confirmed += run.outcome == RoiOutcome::Confirmed;
+    // The bound holds for the brick's exact outline too (no enlargement, no margin).
+    Image<std::uint16_t> d;
+    scene.renderDepth(d);
+    GeometryStage tight;
+    ASSERT_TRUE(tight.configure(Config::defaults(), scene.calib).isOk());
+    FrameStats ts;
+    FixedVector<Detection> to(8);
+    tight.beginFrame(d.view().asConst(), ts);
+    RoiRequest tr;
+    tr.classId = box.classId;
+    scene.colorRoi(0, tr.colorRoi, 0.0f, 0);
+    EXPECT_NE(tight.verify(tr, d.view().asConst(), to, ts), RoiOutcome::TooSmall) << "tight box, view " << k;
+  }
+  EXPECT_GE(views, 8);
+  EXPECT_GE(confirmed, views - 2);  // measured: 8 of 9 (the gate never fires on them)
+}
+
 // The ROI's depth box is narrowed to the depths seen through the colour box (step 1b):
 // at 2 m it is at least 10 % narrower than the box for every depth in range (measured: 172 ->
 // 138 columns), and the top is still confirmed where it is.
