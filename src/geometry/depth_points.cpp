@@ -5,6 +5,47 @@
 #include <cmath>
 
 namespace cuboid {
+namespace {
+
+// Colour-frame point -> colour pixel: the second half of depthPointToColor. Shared by it and
+// mapRow, so both run the same float operations in the same order (bit-identical results).
+struct ColorProjection {
+  float fx, fy, ppx, ppy;
+  float k[5];
+  bool pinhole;
+  void apply(float x, float y, float z, float* cu, float* cv) const {
+    if (!(z > 0)) {
+      *cu = std::nanf("");
+      *cv = std::nanf("");
+      return;
+    }
+    // Normalised coordinates, then Brown-Conrady (OpenCV coefficient order k1 k2 p1 p2 k3,
+    // as librealsense's rs2_distortion), then the colour intrinsics.
+    float xn = x / z, yn = y / z;
+    if (!pinhole) {
+      const float r2 = xn * xn + yn * yn;
+      const float radial = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+      const float xd = xn * radial + 2 * k[2] * xn * yn + k[3] * (r2 + 2 * xn * xn);
+      const float yd = yn * radial + k[2] * (r2 + 2 * yn * yn) + 2 * k[3] * xn * yn;
+      xn = xd;
+      yn = yd;
+    }
+    *cu = xn * fx + ppx;
+    *cv = yn * fy + ppy;
+  }
+};
+
+// Depth frame -> colour frame (R p + t): the first half of depthPointToColor.
+struct RigidTransform {
+  float r[9], t[3];
+  void apply(const Point3f& p, float* x, float* y, float* z) const {
+    *x = r[0] * p.x + r[1] * p.y + r[2] * p.z + t[0];
+    *y = r[3] * p.x + r[4] * p.y + r[5] * p.z + t[1];
+    *z = r[6] * p.x + r[7] * p.y + r[8] * p.z + t[2];
+  }
+};
+
+}  // namespace
 
 void DepthRegistration::configure(const CameraCalibration& calib) {
   calib_ = calib;
@@ -27,10 +68,31 @@ void DepthRegistration::configure(const CameraCalibration& calib) {
   for (double c : calib.depth.coeffs) depthZero = depthZero && c == 0;
   depthPinhole_ = calib.depth.model == DistortionModel::None || depthZero;
   colorPinhole_ = calib.color.model == DistortionModel::None;
+  // Identity only when every float coefficient is exactly 1 or +0: then each row of R p + t
+  // is one coordinate plus products and a translation that are all signed zeros. For a
+  // finite coordinate c that sum is c when c != 0 and +0 when c is a zero (the last term,
+  // t = +0, turns -0 into +0), which is exactly c + 0.0f.
+  identityExtrinsics_ = true;
+  for (int i = 0; i < 9; ++i) {
+    const float want = (i % 4 == 0) ? 1.0f : 0.0f;
+    identityExtrinsics_ = identityExtrinsics_ && r_[i] == want && !std::signbit(r_[i]);
+  }
+  for (int i = 0; i < 3; ++i) identityExtrinsics_ = identityExtrinsics_ && t_[i] == 0 && !std::signbit(t_[i]);
+  colTerm_.clear();
+  rowTerm_.clear();
+  if (depthPinhole_) {
+    // The same expressions as deprojectDepth's, evaluated once per column and row.
+    for (int u = 0; u < calib.depth.width; ++u) colTerm_.push_back((static_cast<float>(u) - dppx_) / dfx_);
+    for (int v = 0; v < calib.depth.height; ++v) rowTerm_.push_back((static_cast<float>(v) - dppy_) / dfy_);
+  }
 }
 
 Point3f DepthRegistration::deprojectDepth(int u, int v, std::uint16_t raw) const {
   const float z = static_cast<float>(raw) * scale_;
+  // The tables hold (u - ppx) / fx and (v - ppy) / fy as the formula below computes them.
+  if (depthPinhole_ && u >= 0 && v >= 0 && static_cast<std::size_t>(u) < colTerm_.size() &&
+      static_cast<std::size_t>(v) < rowTerm_.size())
+    return Point3f{colTerm_[static_cast<std::size_t>(u)] * z, rowTerm_[static_cast<std::size_t>(v)] * z, z};
   if (depthPinhole_)
     return Point3f{(static_cast<float>(u) - dppx_) / dfx_ * z, (static_cast<float>(v) - dppy_) / dfy_ * z, z};
   const Eigen::Vector3f p = deprojectPixel(calib_.depth, static_cast<float>(u), static_cast<float>(v), z);
@@ -38,28 +100,53 @@ Point3f DepthRegistration::deprojectDepth(int u, int v, std::uint16_t raw) const
 }
 
 void DepthRegistration::depthPointToColor(const Point3f& p, float* cu, float* cv) const {
-  // Step 1: into the colour frame (R p + t).
-  const float x = r_[0] * p.x + r_[1] * p.y + r_[2] * p.z + t_[0];
-  const float y = r_[3] * p.x + r_[4] * p.y + r_[5] * p.z + t_[1];
-  const float z = r_[6] * p.x + r_[7] * p.y + r_[8] * p.z + t_[2];
-  if (!(z > 0)) {
-    *cu = std::nanf("");
-    *cv = std::nanf("");
+  // Step 1: into the colour frame (R p + t); step 2: project (ColorProjection).
+  float x = 0, y = 0, z = 0;
+  RigidTransform{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}}.apply(
+      p, &x, &y, &z);
+  const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
+  proj.apply(x, y, z, cu, cv);
+}
+
+void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts,
+                               float* cu, float* cv) const {
+  if (!depthPinhole_ || colTerm_.empty()) {
+    for (int k = 0; k < count; ++k) {
+      const int u = u0 + k * stride;
+      if (row[u] == 0) continue;
+      pts[k] = deprojectDepth(u, v, row[u]);
+      depthPointToColor(pts[k], &cu[k], &cv[k]);
+    }
     return;
   }
-  // Step 2: normalised coordinates, then Brown-Conrady (OpenCV coefficient order
-  // k1 k2 p1 p2 k3, as librealsense's rs2_distortion), then the colour intrinsics.
-  float xn = x / z, yn = y / z;
-  if (!colorPinhole_) {
-    const float r2 = xn * xn + yn * yn;
-    const float radial = 1 + r2 * (k_[0] + r2 * (k_[1] + r2 * k_[4]));
-    const float xd = xn * radial + 2 * k_[2] * xn * yn + k_[3] * (r2 + 2 * xn * xn);
-    const float yd = yn * radial + k_[2] * (r2 + 2 * yn * yn) + 2 * k_[3] * xn * yn;
-    xn = xd;
-    yn = yd;
+  // Local copies: the outputs are floats, which the compiler must assume may alias the
+  // members, so without them every coefficient would be reloaded for every pixel.
+  const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
+  const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
+  const float* colTerm = colTerm_.data();
+  if (identityExtrinsics_) {
+    for (int k = 0; k < count; ++k) {
+      const int u = u0 + k * stride;
+      if (row[u] == 0) continue;
+      const float z = static_cast<float>(row[u]) * scale;
+      const Point3f p{colTerm[u] * z, rowTerm * z, z};
+      pts[k] = p;
+      // R p + t for R = I, t = +0, exactly (see configure; deprojected points are finite).
+      proj.apply(p.x + 0.0f, p.y + 0.0f, p.z + 0.0f, &cu[k], &cv[k]);
+    }
+    return;
   }
-  *cu = xn * cfx_ + cppx_;
-  *cv = yn * cfy_ + cppy_;
+  const RigidTransform rt{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}};
+  for (int k = 0; k < count; ++k) {
+    const int u = u0 + k * stride;
+    if (row[u] == 0) continue;
+    const float z = static_cast<float>(row[u]) * scale;
+    const Point3f p{colTerm[u] * z, rowTerm * z, z};
+    pts[k] = p;
+    float x = 0, y = 0, zc = 0;
+    rt.apply(p, &x, &y, &zc);
+    proj.apply(x, y, zc, &cu[k], &cv[k]);
+  }
 }
 
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision

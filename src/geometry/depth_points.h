@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "cuboid/camera.h"
 #include "geometry/ransac_plane.h"
@@ -29,6 +30,14 @@ public:
   Point3f deprojectDepth(int u, int v, std::uint16_t raw) const;
   /// Point in the depth frame -> colour pixel (NaN when behind the colour camera).
   void depthPointToColor(const Point3f& p, float* cu, float* cv) const;
+  /// One row of an ROI grid at once: the depth pixels (u0 + k * stride, v), k < count, of
+  /// depth image row `row`. For every k whose raw value is non-zero, pts[k] and (cu[k],
+  /// cv[k]) are bit for bit what deprojectDepth and depthPointToColor give for that pixel;
+  /// entries of zero depth are left as they were. Cheaper per pixel: the per-column and
+  /// per-row terms of the deprojection come from tables, the coefficients stay in registers,
+  /// and exactly identity extrinsics skip the rotation. The pixels must lie in the image.
+  void mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts, float* cu,
+              float* cv) const;
   /// Colour pixel (u, v) seen at depth z (colour frame) -> depth pixel.
   void colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const;
 
@@ -46,6 +55,11 @@ private:
   float dfx_ = 1, dfy_ = 1, dppx_ = 0, dppy_ = 0, scale_ = 0.001f;
   float cfx_ = 1, cfy_ = 1, cppx_ = 0, cppy_ = 0, k_[5] = {0, 0, 0, 0, 0};
   bool depthPinhole_ = true, colorPinhole_ = true;
+  // R = I and t = 0 exactly (as floats, +0 only): R p + t is then p + 0 (see mapRow).
+  bool identityExtrinsics_ = false;
+  // Pinhole depth: (u - ppx) / fx per column and (v - ppy) / fy per row, the first factor
+  // of deprojectDepth's x and y (sized in configure()).
+  std::vector<float> colTerm_, rowTerm_;
 };
 
 }  // namespace cuboid

@@ -98,6 +98,10 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
   planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
   clusterer_.configure(roiCap);
+  const auto depthWidth = static_cast<std::size_t>(calib.depth.width);
+  rowPoints_.assign(depthWidth, Point3f{});
+  rowCu_.assign(depthWidth, 0.0f);
+  rowCv_.assign(depthWidth, 0.0f);
 
   const int s = params_.groundSampleStride;
   const std::size_t frameCap = static_cast<std::size_t>((calib.depth.width + s - 1) / s) *
@@ -322,14 +326,16 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int gy = 0; gy < gridH_; ++gy) {
     const int v = box.y0 + gy * stride;
     const std::uint16_t* row = depth.row(v);
+    // The row's cells in one call: the same points and colour pixels as deprojectDepth and
+    // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
+    reg_.mapRow(row, v, box.x0, stride, gridW_, rowPoints_.data(), rowCu_.data(), rowCv_.data());
     for (int gx = 0; gx < gridW_; ++gx) {
       const int u = box.x0 + gx * stride;
       if (cells_.full()) break;
       std::int32_t cell = PointGrid::kNoDepth;
       if (row[u] != 0) {
-        const Point3f p = reg_.deprojectDepth(u, v, row[u]);
-        float cu = 0, cv = 0;
-        reg_.depthPointToColor(p, &cu, &cv);
+        const Point3f p = rowPoints_[static_cast<std::size_t>(gx)];
+        const float cu = rowCu_[static_cast<std::size_t>(gx)], cv = rowCv_[static_cast<std::size_t>(gx)];
         if (!inColorBox(cu, cv)) {
           cell = PointGrid::kOutside;
         } else if (p.z > 0 && p.z <= params_.maxDepthM && points_.size() < points_.capacity()) {

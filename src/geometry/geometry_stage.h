@@ -142,6 +142,10 @@ private:
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
   FixedVector<std::uint8_t> groundUse_;  // point -> may be ground (not brick-coloured)
+  // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
+  // sized to the depth width in configure()).
+  std::vector<Point3f> rowPoints_;
+  std::vector<float> rowCu_, rowCv_;
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};
   FixedVector<Plane> planes_;

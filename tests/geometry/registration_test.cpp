@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include "geometry/geometry_stage.h"
 #include "synthetic_depth.h"
@@ -116,6 +118,54 @@ TEST(Registration, PlacesBoxCorrectlyAtHalfMetreWhereShortcutDoesNot) {
   EXPECT_LT(oursErr, 2.0) << "box corners are whole pixels; the distortion bends the edges";
   EXPECT_GT(cutErr, 10.0) << "15 mm baseline at 0.5 m = 12.5 px";
   EXPECT_LT(cutOnTop, cut) << "the shortcut pulls in ground beside the top";
+}
+
+// mapRow is a cheaper route to exactly the per-pixel results: every calibration shape it
+// special-cases (rotated extrinsics, identity extrinsics, colour distortion) must give the
+// same bits as deprojectDepth + depthPointToColor, on every stride.
+TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
+  auto bits = [](float f) {
+    std::uint32_t b = 0;
+    std::memcpy(&b, &f, sizeof b);
+    return b;
+  };
+  std::vector<CameraCalibration> calibs = {test::d435Calibration(false), test::d435Calibration(true)};
+  CameraCalibration identity = test::d435Calibration(false);
+  identity.depthToColor = Extrinsics{};
+  calibs.push_back(identity);
+  CameraCalibration rotated = test::d435Calibration(true);
+  const double r[9] = {0.999995075006061, -0.001206087048604549, -0.002897467455144469, 0.0011999946660047683,
+                       0.9999970676945017, -0.0021034769311152517, 0.0028999959351683757, 0.0020999896260130192,
+                       0.9999935900130293};
+  for (int i = 0; i < 9; ++i) rotated.depthToColor.rotation[i] = r[i];
+  calibs.push_back(rotated);
+  std::vector<std::uint16_t> row(848);
+  for (std::size_t u = 0; u < row.size(); ++u) row[u] = static_cast<std::uint16_t>(u % 7 == 0 ? 0 : 150 + 37 * u);
+  for (const CameraCalibration& calib : calibs) {
+    DepthRegistration reg;
+    reg.configure(calib);
+    for (int v : {0, 17, 240, 479}) {
+      for (int stride : {1, 3}) {
+        const int u0 = 5, count = (848 - u0 + stride - 1) / stride;
+        std::vector<Point3f> pts(static_cast<std::size_t>(count));
+        std::vector<float> cu(static_cast<std::size_t>(count)), cv(static_cast<std::size_t>(count));
+        reg.mapRow(row.data(), v, u0, stride, count, pts.data(), cu.data(), cv.data());
+        for (int k = 0; k < count; ++k) {
+          const int u = u0 + k * stride;
+          if (row[static_cast<std::size_t>(u)] == 0) continue;
+          const Point3f p = reg.deprojectDepth(u, v, row[static_cast<std::size_t>(u)]);
+          float eu = 0, ev = 0;
+          reg.depthPointToColor(p, &eu, &ev);
+          const auto i = static_cast<std::size_t>(k);
+          ASSERT_EQ(bits(pts[i].x), bits(p.x)) << u << "," << v;
+          ASSERT_EQ(bits(pts[i].y), bits(p.y)) << u << "," << v;
+          ASSERT_EQ(bits(pts[i].z), bits(p.z)) << u << "," << v;
+          ASSERT_EQ(bits(cu[i]), bits(eu)) << u << "," << v;
+          ASSERT_EQ(bits(cv[i]), bits(ev)) << u << "," << v;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
