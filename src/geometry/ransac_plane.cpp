@@ -159,7 +159,8 @@ bool fitPlaneLeastSquares(Span<const Point3f> points, Plane* plane, Point3f* cen
 
 void RansacPlane::configure(std::size_t maxPoints) {
   free_.init(maxPoints);
-  eval_.init(maxPoints);
+  for (std::vector<float>* v : {&fx_, &fy_, &fz_, &ft_, &ex_, &ey_, &ez_, &et_}) v->assign(maxPoints, 0.0f);
+  inlier_.assign(maxPoints, 0);
 }
 
 PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels, std::uint8_t freeLabel,
@@ -167,11 +168,20 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   PlaneFit result;
   // Step 1: the free, finite points (NaN/inf never enter a sample or a sum).
   free_.clear();
-  eval_.clear();
   const std::size_t n = points.size() < labels.size() ? points.size() : labels.size();
+  float* const fx = fx_.data();
+  float* const fy = fy_.data();
+  float* const fz = fz_.data();
+  float* const ft = ft_.data();
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] == freeLabel && finite(points[i])) {
+      const std::size_t k = free_.size();
       if (!free_.push(static_cast<std::uint32_t>(i))) break;
+      const Point3f& p = points[i];
+      fx[k] = p.x;
+      fy[k] = p.y;
+      fz[k] = p.z;
+      ft[k] = params.inlier.thresholdAt(p.z);
     }
   }
   const std::size_t nFree = free_.size();
@@ -182,8 +192,17 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   // however large the ROI is; the final inlier set is recomputed on all free points.
   const std::size_t evalCap = params.maxEvalPoints > 16 ? static_cast<std::size_t>(params.maxEvalPoints) : 16;
   const std::size_t step = (nFree + evalCap - 1) / evalCap;
-  for (std::size_t i = 0; i < nFree; i += step) eval_.push(free_[i]);
-  const std::size_t nEval = eval_.size();
+  float* const ex = ex_.data();
+  float* const ey = ey_.data();
+  float* const ez = ez_.data();
+  float* const et = et_.data();
+  std::size_t nEval = 0;
+  for (std::size_t i = 0; i < nFree; i += step, ++nEval) {
+    ex[nEval] = fx[i];
+    ey[nEval] = fy[i];
+    ez[nEval] = fz[i];
+    et[nEval] = ft[i];
+  }
 
   // Step 3: hypotheses from 3 distinct random points; keep the one with most inliers.
   // Adaptive stop (Fischler & Bolles 1981; Hartley & Zisserman, sec. 4.7): after the best
@@ -214,10 +233,20 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
       ++degenerate;
       continue;
     }
+    // Scored in blocks; a hypothesis that can no longer beat the best one (the remaining
+    // points all inliers would not lift it above bestCount) is dropped early. Only a strictly
+    // better count changes anything below, so the outcome is the same as a full count.
+    // The distance is signedDistance's expression, term for term.
+    const float n0 = h.n[0], n1 = h.n[1], n2 = h.n[2], hd = h.d;
     std::size_t count = 0;
-    for (std::size_t k = 0; k < nEval; ++k) {
-      const Point3f& p = points[eval_[k]];
-      if (std::fabs(h.signedDistance(p)) < params.inlier.thresholdAt(p.z)) ++count;
+    constexpr std::size_t kBlock = 64;
+    for (std::size_t k0 = 0; k0 < nEval; k0 += kBlock) {
+      const std::size_t k1 = k0 + kBlock < nEval ? k0 + kBlock : nEval;
+      std::size_t blockCount = 0;
+      for (std::size_t k = k0; k < k1; ++k)
+        blockCount += std::fabs(n0 * ex[k] + n1 * ey[k] + n2 * ez[k] + hd) < et[k] ? 1 : 0;
+      count += blockCount;
+      if (count + (nEval - k1) <= bestCount) break;
     }
     // Strictly more inliers replaces the best: ties keep the earlier hypothesis.
     if (count > bestCount) {
@@ -245,8 +274,8 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   for (int round = 0; round < 2; ++round) {
     ScatterSum sum;
     for (std::size_t k = 0; k < nFree; ++k) {
-      const Point3f& p = points[free_[k]];
-      if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) sum.add(p);
+      const Point3f p{fx[k], fy[k], fz[k]};
+      if (std::fabs(best.signedDistance(p)) < ft[k]) sum.add(p);
     }
     Plane refined;
     Point3f centroid;
@@ -256,10 +285,12 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   }
 
   // Step 5: final inliers (on every free point) and the consensus check.
+  // (The test is evaluated once; the relabelling reuses its verdicts.)
   std::size_t inliers = 0;
+  std::uint8_t* const in = inlier_.data();
   for (std::size_t k = 0; k < nFree; ++k) {
-    const Point3f& p = points[free_[k]];
-    if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) ++inliers;
+    in[k] = std::fabs(best.signedDistance(Point3f{fx[k], fy[k], fz[k]})) < ft[k] ? 1 : 0;
+    inliers += in[k];
   }
   result.plane = best;
   result.inliers = static_cast<int>(inliers);
@@ -268,8 +299,7 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
     return result;
   }
   for (std::size_t k = 0; k < nFree; ++k) {
-    const Point3f& p = points[free_[k]];
-    if (std::fabs(best.signedDistance(p)) < params.inlier.thresholdAt(p.z)) labels[free_[k]] = newLabel;
+    if (in[k] != 0) labels[free_[k]] = newLabel;
   }
   result.status = PlaneFitStatus::Ok;
   return result;

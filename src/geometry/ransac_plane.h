@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "core/fixed_vector.h"
 #include "cuboid/span.h"
@@ -114,8 +115,13 @@ public:
                std::uint8_t newLabel, const RansacParams& params, SplitMix64& rng);
 
 private:
-  FixedVector<std::uint32_t> free_;    // indices of the free points
-  FixedVector<std::uint32_t> eval_;    // subsample used to score hypotheses
+  // The free points and their inlier thresholds, gathered once per fit into plain arrays
+  // (k-th free point at k): every pass below reads them in order, without the index
+  // indirection and the per-point threshold arithmetic. Sized in configure().
+  FixedVector<std::uint32_t> free_;  // indices of the free points
+  std::vector<float> fx_, fy_, fz_, ft_;
+  std::vector<float> ex_, ey_, ez_, et_;  // the even subsample that scores hypotheses
+  std::vector<std::uint8_t> inlier_;      // free point k is a final inlier
 };
 
 }  // namespace cuboid
