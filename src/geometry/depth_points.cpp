@@ -89,10 +89,6 @@ void DepthRegistration::configure(const CameraCalibration& calib) {
 
 Point3f DepthRegistration::deprojectDepth(int u, int v, std::uint16_t raw) const {
   const float z = static_cast<float>(raw) * scale_;
-  // The tables hold (u - ppx) / fx and (v - ppy) / fy as the formula below computes them.
-  if (depthPinhole_ && u >= 0 && v >= 0 && static_cast<std::size_t>(u) < colTerm_.size() &&
-      static_cast<std::size_t>(v) < rowTerm_.size())
-    return Point3f{colTerm_[static_cast<std::size_t>(u)] * z, rowTerm_[static_cast<std::size_t>(v)] * z, z};
   if (depthPinhole_)
     return Point3f{(static_cast<float>(u) - dppx_) / dfx_ * z, (static_cast<float>(v) - dppy_) / dfy_ * z, z};
   const Eigen::Vector3f p = deprojectPixel(calib_.depth, static_cast<float>(u), static_cast<float>(v), z);
@@ -106,6 +102,25 @@ void DepthRegistration::depthPointToColor(const Point3f& p, float* cu, float* cv
       p, &x, &y, &z);
   const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
   proj.apply(x, y, z, cu, cv);
+}
+
+void DepthRegistration::deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count,
+                                     Point3f* pts) const {
+  if (!depthPinhole_ || colTerm_.empty()) {
+    for (int k = 0; k < count; ++k) {
+      const int u = u0 + k * stride;
+      if (row[u] != 0) pts[k] = deprojectDepth(u, v, row[u]);
+    }
+    return;
+  }
+  const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
+  const float* colTerm = colTerm_.data();
+  for (int k = 0; k < count; ++k) {
+    const int u = u0 + k * stride;
+    if (row[u] == 0) continue;
+    const float z = static_cast<float>(row[u]) * scale;
+    pts[k] = Point3f{colTerm[u] * z, rowTerm * z, z};
+  }
 }
 
 void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts,

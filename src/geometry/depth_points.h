@@ -30,6 +30,9 @@ public:
   Point3f deprojectDepth(int u, int v, std::uint16_t raw) const;
   /// Point in the depth frame -> colour pixel (NaN when behind the colour camera).
   void depthPointToColor(const Point3f& p, float* cu, float* cv) const;
+  /// deprojectDepth for the pixels (u0 + k * stride, v), k < count, of depth image row `row`
+  /// at once: pts[k] for every non-zero raw value (bit-identical), the others untouched.
+  void deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts) const;
   /// One row of an ROI grid at once: the depth pixels (u0 + k * stride, v), k < count, of
   /// depth image row `row`. For every k whose raw value is non-zero, pts[k] and (cu[k],
   /// cv[k]) are bit for bit what deprojectDepth and depthPointToColor give for that pixel;

@@ -43,6 +43,17 @@ template <typename Test>
 bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Test test) {
   const int cu = static_cast<int>(x + 0.5f), cv = static_cast<int>(y + 0.5f);
   const int w1 = map.width - 1, h1 = map.height - 1;
+  // Away from the border (nearly every point) the window needs no clamping, and all nine
+  // tests run without branches: they are pure, so "any" is the same as stopping at a hit.
+  if (cu >= 1 && cu < w1 && cv >= 1 && cv < h1) {
+    const std::uint8_t* t = map.row(cv - 1) + cu;
+    const std::uint8_t* m = map.row(cv) + cu;
+    const std::uint8_t* b = map.row(cv + 1) + cu;
+    const bool top = test(t[-1]) | test(t[0]) | test(t[1]);
+    const bool mid = test(m[-1]) | test(m[0]) | test(m[1]);
+    const bool bottom = test(b[-1]) | test(b[0]) | test(b[1]);
+    return top | mid | bottom;
+  }
   const int xc = cu < 0 ? 0 : (cu > w1 ? w1 : cu), yc = cv < 0 ? 0 : (cv > h1 ? h1 : cv);
   const int xl = xc > 0 ? xc - 1 : 0, xr = xc < w1 ? xc + 1 : w1;
   const int yt = yc > 0 ? yc - 1 : 0, yb = yc < h1 ? yc + 1 : h1;
@@ -139,11 +150,13 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   framePoints_.clear();
   frameLabels_.clear();
   const int s = params_.groundSampleStride;
+  const int rowCount = s / 2 < depth.width ? (depth.width - s / 2 + s - 1) / s : 0;  // u = s/2, s/2 + s, ...
   for (int v = s / 2; v < depth.height; v += s) {
     const std::uint16_t* row = depth.row(v);
-    for (int u = s / 2; u < depth.width; u += s) {
+    reg_.deprojectRow(row, v, s / 2, s, rowCount, rowPoints_.data());
+    for (int u = s / 2, k = 0; u < depth.width; u += s, ++k) {
       if (row[u] == 0) continue;
-      const Point3f p = reg_.deprojectDepth(u, v, row[u]);
+      const Point3f p = rowPoints_[static_cast<std::size_t>(k)];
       if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
       if (!framePoints_.push(p)) break;
       frameLabels_.push(kFree);

@@ -120,7 +120,7 @@ TEST(Registration, PlacesBoxCorrectlyAtHalfMetreWhereShortcutDoesNot) {
   EXPECT_LT(cutOnTop, cut) << "the shortcut pulls in ground beside the top";
 }
 
-// mapRow is a cheaper route to exactly the per-pixel results: every calibration shape it
+// mapRow (and deprojectRow) are a cheaper route to exactly the per-pixel results: every calibration shape it
 // special-cases (rotated extrinsics, identity extrinsics, colour distortion) must give the
 // same bits as deprojectDepth + depthPointToColor, on every stride.
 TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
@@ -150,6 +150,8 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
         std::vector<Point3f> pts(static_cast<std::size_t>(count));
         std::vector<float> cu(static_cast<std::size_t>(count)), cv(static_cast<std::size_t>(count));
         reg.mapRow(row.data(), v, u0, stride, count, pts.data(), cu.data(), cv.data());
+        std::vector<Point3f> only(static_cast<std::size_t>(count));
+        reg.deprojectRow(row.data(), v, u0, stride, count, only.data());
         for (int k = 0; k < count; ++k) {
           const int u = u0 + k * stride;
           if (row[static_cast<std::size_t>(u)] == 0) continue;
@@ -160,6 +162,9 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
           ASSERT_EQ(bits(pts[i].x), bits(p.x)) << u << "," << v;
           ASSERT_EQ(bits(pts[i].y), bits(p.y)) << u << "," << v;
           ASSERT_EQ(bits(pts[i].z), bits(p.z)) << u << "," << v;
+          ASSERT_EQ(bits(only[i].x), bits(p.x)) << u << "," << v;
+          ASSERT_EQ(bits(only[i].y), bits(p.y)) << u << "," << v;
+          ASSERT_EQ(bits(only[i].z), bits(p.z)) << u << "," << v;
           ASSERT_EQ(bits(cu[i]), bits(eu)) << u << "," << v;
           ASSERT_EQ(bits(cv[i]), bits(ev)) << u << "," << v;
         }
