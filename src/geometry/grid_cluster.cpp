@@ -31,17 +31,25 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
   const int r = params.radiusCells < 1 ? 1 : params.radiusCells;
 
   // Step 1: join each point with its "forward" neighbours (the rest of its row within r,
-  // and the next r rows), so every unordered pair is looked at exactly once.
-  for (int gy = 0; gy < grid.height; ++gy) {
-    for (int gx = 0; gx < grid.width; ++gx) {
-      const std::int32_t a = grid.at(gx, gy);
+  // and the next r rows), so every unordered pair is looked at exactly once. The window is
+  // clipped to the grid once per cell (the same cells, in the same order, as testing each
+  // neighbour against the border), and rows are addressed by pointer.
+  const int w = grid.width, h = grid.height;
+  const std::int32_t* const cells = grid.cells.data();
+  for (int gy = 0; gy < h; ++gy) {
+    const std::int32_t* const rowA = cells + static_cast<std::size_t>(gy) * static_cast<std::size_t>(w);
+    const int dyMax = r < h - 1 - gy ? r : h - 1 - gy;
+    for (int gx = 0; gx < w; ++gx) {
+      const std::int32_t a = rowA[gx];
       if (a < 0 || static_cast<std::size_t>(a) >= n || groups[static_cast<std::size_t>(a)] == 0) continue;
       const Point3f& pa = grid.points[static_cast<std::size_t>(a)];
       const std::uint8_t group = groups[static_cast<std::size_t>(a)];
-      for (int dy = 0; dy <= r; ++dy) {
-        for (int dx = -r; dx <= r; ++dx) {
-          if (dy == 0 && dx <= 0) continue;
-          const std::int32_t b = grid.at(gx + dx, gy + dy);
+      const int dxLeft = -r > -gx ? -r : -gx;                // first dx inside the grid
+      const int dxRight = r < w - 1 - gx ? r : w - 1 - gx;   // last dx inside the grid
+      for (int dy = 0; dy <= dyMax; ++dy) {
+        const std::int32_t* const rowB = rowA + static_cast<std::size_t>(dy) * static_cast<std::size_t>(w);
+        for (int dx = dy == 0 ? 1 : dxLeft; dx <= dxRight; ++dx) {
+          const std::int32_t b = rowB[gx + dx];
           if (b < 0 || static_cast<std::size_t>(b) >= n || groups[static_cast<std::size_t>(b)] != group) continue;
           const Point3f& pb = grid.points[static_cast<std::size_t>(b)];
           const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
