@@ -43,6 +43,17 @@ template <typename Test>
 bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Test test) {
   const int cu = static_cast<int>(x + 0.5f), cv = static_cast<int>(y + 0.5f);
   const int w1 = map.width - 1, h1 = map.height - 1;
+  // Away from the border (nearly every point) the window needs no clamping, and all nine
+  // tests run without branches: they are pure, so "any" is the same as stopping at a hit.
+  if (cu >= 1 && cu < w1 && cv >= 1 && cv < h1) {
+    const std::uint8_t* t = map.row(cv - 1) + cu;
+    const std::uint8_t* m = map.row(cv) + cu;
+    const std::uint8_t* b = map.row(cv + 1) + cu;
+    const bool top = test(t[-1]) | test(t[0]) | test(t[1]);
+    const bool mid = test(m[-1]) | test(m[0]) | test(m[1]);
+    const bool bottom = test(b[-1]) | test(b[0]) | test(b[1]);
+    return top | mid | bottom;
+  }
   const int xc = cu < 0 ? 0 : (cu > w1 ? w1 : cu), yc = cv < 0 ? 0 : (cv > h1 ? h1 : cv);
   const int xl = xc > 0 ? xc - 1 : 0, xr = xc < w1 ? xc + 1 : w1;
   const int yt = yc > 0 ? yc - 1 : 0, yb = yc < h1 ? yc + 1 : h1;
@@ -99,6 +110,10 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
   planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
   clusterer_.configure(roiCap);
+  const auto depthWidth = static_cast<std::size_t>(calib.depth.width);
+  rowPoints_.assign(depthWidth, Point3f{});
+  rowCu_.assign(depthWidth, 0.0f);
+  rowCv_.assign(depthWidth, 0.0f);
 
   const int s = params_.groundSampleStride;
   const std::size_t frameCap = static_cast<std::size_t>((calib.depth.width + s - 1) / s) *
@@ -136,11 +151,13 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   framePoints_.clear();
   frameLabels_.clear();
   const int s = params_.groundSampleStride;
+  const int rowCount = s / 2 < depth.width ? (depth.width - s / 2 + s - 1) / s : 0;  // u = s/2, s/2 + s, ...
   for (int v = s / 2; v < depth.height; v += s) {
     const std::uint16_t* row = depth.row(v);
-    for (int u = s / 2; u < depth.width; u += s) {
+    reg_.deprojectRow(row, v, s / 2, s, rowCount, rowPoints_.data());
+    for (int u = s / 2, k = 0; u < depth.width; u += s, ++k) {
       if (row[u] == 0) continue;
-      const Point3f p = reg_.deprojectDepth(u, v, row[u]);
+      const Point3f p = rowPoints_[static_cast<std::size_t>(k)];
       if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
       if (!framePoints_.push(p)) break;
       frameLabels_.push(kFree);
@@ -338,14 +355,16 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   for (int gy = 0; gy < gridH_; ++gy) {
     const int v = box.y0 + gy * stride;
     const std::uint16_t* row = depth.row(v);
+    // The row's cells in one call: the same points and colour pixels as deprojectDepth and
+    // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
+    reg_.mapRow(row, v, box.x0, stride, gridW_, rowPoints_.data(), rowCu_.data(), rowCv_.data());
     for (int gx = 0; gx < gridW_; ++gx) {
       const int u = box.x0 + gx * stride;
       if (cells_.full()) break;
       std::int32_t cell = PointGrid::kNoDepth;
       if (row[u] != 0) {
-        const Point3f p = reg_.deprojectDepth(u, v, row[u]);
-        float cu = 0, cv = 0;
-        reg_.depthPointToColor(p, &cu, &cv);
+        const Point3f p = rowPoints_[static_cast<std::size_t>(gx)];
+        const float cu = rowCu_[static_cast<std::size_t>(gx)], cv = rowCv_[static_cast<std::size_t>(gx)];
         if (!inColorBox(cu, cv)) {
           cell = PointGrid::kOutside;
         } else if (p.z > 0 && p.z <= params_.maxDepthM && points_.size() < points_.capacity()) {
