@@ -2,6 +2,7 @@
 // FixedVector<T>: a vector whose capacity is fixed when it is set up; push reports failure.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <new>
@@ -45,6 +46,21 @@ public:
     if (size_ == capacity_) return nullptr;
     storage_[size_] = T{};
     return &storage_[size_++];
+  }
+  /// Sets the size to `n` (false, and no change, beyond the capacity). Elements past the
+  /// old size keep whatever they held: hot loops size the vector once and then write its
+  /// elements through data(), which spares the per-element capacity check of push().
+  bool resize(std::size_t n) {
+    if (n > capacity_) return false;
+    size_ = n;
+    return true;
+  }
+  /// `n` copies of `value` (false, and no change, beyond the capacity).
+  bool assign(std::size_t n, const T& value) {
+    if (n > capacity_) return false;
+    std::fill(storage_.get(), storage_.get() + n, value);
+    size_ = n;
+    return true;
   }
   void popBack() {
     if (size_ > 0) --size_;

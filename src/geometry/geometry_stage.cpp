@@ -194,21 +194,28 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const std::size_t n = points_.size();
   // One pass: each point's height over the frame ground (kept in heights_ for step 7),
   // whether it may be ground, and the histogram of those that may.
-  heights_.clear();
-  groundUse_.clear();
+  // Sized once and written through raw pointers: the byte stores of groundUse_ may alias
+  // anything, and push() would reload each vector's size and capacity every point.
+  heights_.resize(n);
+  groundUse_.resize(n);
+  float* const hs = heights_.data();
+  std::uint8_t* const use = groundUse_.data();
+  const Point3f* const pts = points_.data();
+  const Point2f* const px = colorPx_.data();
+  const Plane ground = frameGround_;
+  int* const hist = groundHist_;
   for (std::size_t i = 0; i < n; ++i) {
-    const float h = frameGround_.signedDistance(points_[i]);
+    const float h = ground.signedDistance(pts[i]);
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
     // Only points within reach can be ground; the others skip the look-up (their flag is
     // never read: the mean below takes heights inside the chosen window only).
-    if (useMap && inReach)
-      brick = anyLabelNear(classMap, colorPx_[i].x, colorPx_[i].y, [](std::uint8_t l) { return l != 0; });
-    heights_.push(h);
-    groundUse_.push(brick ? 0 : 1);
+    if (useMap && inReach) brick = anyLabelNear(classMap, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
+    hs[i] = h;
+    use[i] = brick ? 0 : 1;
     if (brick || !inReach) continue;
     const int b = static_cast<int>((h + reach) / bin);
-    if (b >= 0 && b < bins) ++groundHist_[b];
+    if (b >= 0 && b < bins) ++hist[b];
   }
   // Sliding window over the bins; ties keep the lowest window (nearest the frame ground's
   // far side), so the choice is total and platform-independent.
@@ -347,39 +354,51 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
 
   // Step 3: collect points; each one must project into the colour box (exact registration:
   // depth point -> extrinsics -> colour intrinsics with distortion).
-  points_.clear();
-  cells_.clear();
-  cellOf_.clear();
-  colorPx_.clear();
+  // Written through raw pointers with the counts in locals (then the sizes set once):
+  // push() would reload each vector's size and capacity every cell.
   double sumZ = 0, sumX = 0, sumY = 0;
-  for (int gy = 0; gy < gridH_; ++gy) {
-    const int v = box.y0 + gy * stride;
-    const std::uint16_t* row = depth.row(v);
-    // The row's cells in one call: the same points and colour pixels as deprojectDepth and
-    // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-    reg_.mapRow(row, v, box.x0, stride, gridW_, rowPoints_.data(), rowCu_.data(), rowCv_.data());
-    for (int gx = 0; gx < gridW_; ++gx) {
-      const int u = box.x0 + gx * stride;
-      if (cells_.full()) break;
-      std::int32_t cell = PointGrid::kNoDepth;
-      if (row[u] != 0) {
-        const Point3f p = rowPoints_[static_cast<std::size_t>(gx)];
-        const float cu = rowCu_[static_cast<std::size_t>(gx)], cv = rowCv_[static_cast<std::size_t>(gx)];
-        if (!inColorBox(cu, cv)) {
-          cell = PointGrid::kOutside;
-        } else if (p.z > 0 && p.z <= params_.maxDepthM && points_.size() < points_.capacity()) {
-          cell = static_cast<std::int32_t>(points_.size());
-          points_.push(p);
-          cellOf_.push(static_cast<std::uint32_t>(cells_.size()));
-          colorPx_.push(Point2f{cu, cv});
-          sumZ += static_cast<double>(p.z);
-          sumX += static_cast<double>(p.x);
-          sumY += static_cast<double>(p.y);
+  std::size_t np = 0, nc = 0;
+  {
+    const std::size_t pointCap = points_.capacity(), cellCap = cells_.capacity();
+    Point3f* const pts = points_.data();
+    std::int32_t* const cellsOut = cells_.data();
+    std::uint32_t* const cellOf = cellOf_.data();
+    Point2f* const px = colorPx_.data();
+    const float maxDepth = params_.maxDepthM;
+    for (int gy = 0; gy < gridH_; ++gy) {
+      const int v = box.y0 + gy * stride;
+      const std::uint16_t* row = depth.row(v);
+      // The row's cells in one call: the same points and colour pixels as deprojectDepth and
+      // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
+      reg_.mapRow(row, v, box.x0, stride, gridW_, rowPoints_.data(), rowCu_.data(), rowCv_.data());
+      for (int gx = 0; gx < gridW_; ++gx) {
+        const int u = box.x0 + gx * stride;
+        if (nc == cellCap) break;
+        std::int32_t cell = PointGrid::kNoDepth;
+        if (row[u] != 0) {
+          const Point3f p = rowPoints_[static_cast<std::size_t>(gx)];
+          const float cu = rowCu_[static_cast<std::size_t>(gx)], cv = rowCv_[static_cast<std::size_t>(gx)];
+          if (!inColorBox(cu, cv)) {
+            cell = PointGrid::kOutside;
+          } else if (p.z > 0 && p.z <= maxDepth && np < pointCap) {
+            cell = static_cast<std::int32_t>(np);
+            pts[np] = p;
+            cellOf[np] = static_cast<std::uint32_t>(nc);
+            px[np] = Point2f{cu, cv};
+            ++np;
+            sumZ += static_cast<double>(p.z);
+            sumX += static_cast<double>(p.x);
+            sumY += static_cast<double>(p.y);
+          }
         }
+        cellsOut[nc++] = cell;
       }
-      cells_.push(cell);
     }
   }
+  points_.resize(np);
+  cells_.resize(nc);
+  cellOf_.resize(np);
+  colorPx_.resize(np);
   const std::size_t n = points_.size();
   debug_.points = static_cast<int>(n);
   stats.add(Counter::PointsUsed, static_cast<std::uint32_t>(n));
@@ -481,31 +500,42 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   const ImageView<const std::uint8_t>& cmap = request.classMap;
   const bool useMap = !cmap.empty() && cmap.width == calib.color.width && cmap.height == calib.color.height;
   const auto want = static_cast<std::uint8_t>(request.classId + 1);
-  groups_.clear();
   if (!frameGroundValid_) {
-    heights_.clear();
-    for (std::size_t i = 0; i < n; ++i) heights_.push(ground_.signedDistance(points_[i]));
+    heights_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) heights_[i] = ground_.signedDistance(points_[i]);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point3f& p = points_[i];
-    // Over the frame ground, the local ground lies frameOffset higher (0 without one).
-    if (frameGroundValid_) heights_[i] -= frameOffset;
-    const float h = heights_[i];
-    std::uint8_t group = 0;
-    // Nearest level; negative heights truncate to 0 and are dropped with it.
-    const auto k = static_cast<int>(h / dims.heightM + 0.5f);
-    if (k >= 1 && k <= params_.maxStackLevels) {
-      const float noise = params_.noiseSigmas * sigmaAt(p.z);
-      const float kh = static_cast<float>(k) * dims.heightM;
-      // One group for all levels: far away the noise spreads one top over two levels,
-      // and splitting it by level would fragment it. Tops of different levels are still
-      // kept apart by the 3-D distance test; each cluster's level comes from its median.
-      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) group = 1;
+  // Sized once and written through a raw pointer, with the parameters in locals: the byte
+  // stores may alias anything, which would reload every member each point.
+  groups_.resize(n);
+  {
+    std::uint8_t* const grp = groups_.data();
+    float* const hs = heights_.data();
+    const Point3f* const pts = points_.data();
+    const Point2f* const px = colorPx_.data();
+    const float brickH = dims.heightM, below = params_.heightToleranceM, over = params_.planeDistanceM;
+    const float sigmas = params_.noiseSigmas, rms = params_.noiseRmsAt1mM;
+    const int levels = params_.maxStackLevels;
+    const bool overFrame = frameGroundValid_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Point3f& p = pts[i];
+      // Over the frame ground, the local ground lies frameOffset higher (0 without one).
+      if (overFrame) hs[i] -= frameOffset;
+      const float h = hs[i];
+      std::uint8_t group = 0;
+      // Nearest level; negative heights truncate to 0 and are dropped with it.
+      const auto k = static_cast<int>(h / brickH + 0.5f);
+      if (k >= 1 && k <= levels) {
+        const float noise = sigmas * (rms * p.z * p.z);  // noiseSigmas * sigmaAt(z)
+        const float kh = static_cast<float>(k) * brickH;
+        // One group for all levels: far away the noise spreads one top over two levels,
+        // and splitting it by level would fragment it. Tops of different levels are still
+        // kept apart by the 3-D distance test; each cluster's level comes from its median.
+        if (h >= kh - below - noise && h <= kh + over + noise) group = 1;
+      }
+      if (group != 0 && useMap && !anyLabelNear(cmap, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
+        group = 0;
+      grp[i] = group;
     }
-    if (group != 0 && useMap &&
-        !anyLabelNear(cmap, colorPx_[i].x, colorPx_[i].y, [want](std::uint8_t l) { return l == want; }))
-      group = 0;
-    groups_.push(group);
   }
 
   // Step 8: Euclidean clustering on the grid. The neighbour distance grows with the
@@ -521,8 +551,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cp.toleranceM = params_.clusterToleranceM;
   cp.perMeterM = 2.2f * static_cast<float>(stride) / static_cast<float>(calib.depth.fx);
   cp.perMeter2M = 1.42f * params_.noiseSigmas * params_.noiseRmsAt1mM;
-  clusterOf_.clear();
-  for (std::size_t i = 0; i < n; ++i) clusterOf_.push(-1);
+  clusterOf_.assign(n, -1);
   const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
@@ -536,8 +565,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
-  order_.clear();
-  for (std::size_t i = 0; i < n; ++i) order_.push(0);
+  order_.assign(n, 0);
   cursor_.clear();
   for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
   for (std::size_t i = 0; i < n; ++i) {
