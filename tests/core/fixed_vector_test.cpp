@@ -39,6 +39,32 @@ TEST(FixedVector, ClearAndReuseDoNotAllocate) {
   EXPECT_EQ(n, 0u);
 }
 
+// resize() and assign() stop at the capacity exactly as push() does, without touching the
+// vector when refused; resize keeps the elements it already held, and neither allocates.
+TEST(FixedVector, ResizeAndAssignStopAtCapacity) {
+  FixedVector<int> v(4);
+  const std::size_t n = test::countAllocations([&] {
+    ASSERT_TRUE(v.assign(3, 7));
+    ASSERT_EQ(v.size(), 3u);
+    EXPECT_EQ(v[0], 7);
+    EXPECT_EQ(v[2], 7);
+    v[1] = 5;
+    EXPECT_TRUE(v.resize(1));
+    EXPECT_TRUE(v.resize(3));
+    EXPECT_EQ(v[1], 5) << "resize keeps what the storage held";
+    EXPECT_FALSE(v.resize(5));
+    EXPECT_FALSE(v.assign(5, 1));
+    EXPECT_EQ(v.size(), 3u);
+    EXPECT_EQ(v[0], 7);
+    EXPECT_TRUE(v.resize(4));
+    EXPECT_TRUE(v.full());
+    EXPECT_FALSE(v.push(1));
+    EXPECT_TRUE(v.assign(0, 1));
+    EXPECT_TRUE(v.empty());
+  });
+  EXPECT_EQ(n, 0u);
+}
+
 TEST(FixedVector, EmplaceValueInitialises) {
   struct P {
     int a;
