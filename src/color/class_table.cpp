@@ -4,6 +4,14 @@
 
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define CUBOID_CLASS_TABLE_SSE2 1
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#define CUBOID_CLASS_TABLE_NEON 1
+#endif
+
 namespace cuboid {
 
 Status ClassTable::configure(const std::vector<BrickClass>& classes) {
@@ -45,8 +53,9 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   classCount_ = static_cast<int>(classes.size());
 
   // Step 2: the two-level table. Blocks 0..classes hold one label each (uniform cells);
-  // every cell whose 512 colours disagree gets its own block. Block indices are 16-bit, and
-  // 32768 cells + 255 uniform blocks fit.
+  // every cell whose 512 colours disagree gets its own block. A cell stores its block's
+  // offset (block * 512, at most (32768 + 255) * 512, well inside 32 bits), so a lookup
+  // adds the in-block index without a shift.
   const std::size_t uniformBlocks = classes.size() + 1;
   blocks_.assign(uniformBlocks * 512, 0);
   for (std::size_t k = 0; k < uniformBlocks; ++k)
@@ -61,10 +70,10 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
       uniform = uniform && cell[f] == cell[0];
     }
     if (uniform) {
-      cellBlock_[i] = cell[0];
+      cellBase_[i] = std::uint32_t{cell[0]} << 9;
       continue;
     }
-    cellBlock_[i] = static_cast<std::uint16_t>(blocks_.size() / 512);
+    cellBase_[i] = static_cast<std::uint32_t>(blocks_.size());
     blocks_.insert(blocks_.end(), cell, cell + 512);
     ++mixedCells_;
   }
@@ -134,41 +143,111 @@ constexpr YuvTables kYuv = makeYuvTables();
 // The label of one colour from the split index; equals ClassTable::labelRgb() (same cell,
 // same in-block index). Table pointers are passed in as locals so that the byte stores of the
 // caller, which may alias anything, do not force the compiler to reload them every pixel.
-inline std::uint8_t lookupSum(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t s) {
-  return blocks[(static_cast<std::size_t>(cellBlock[s & 0x7FFFu]) << 9) | (s >> 16)];
+inline std::uint8_t lookupSum(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::uint32_t s) {
+  return blocks[cellBase[s & 0x7FFFu] + (s >> 16)];
 }
-inline std::uint8_t lookup(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t r,
+inline std::uint8_t lookup(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::uint32_t r,
                            std::uint32_t g, std::uint32_t b) {
-  return lookupSum(cellBlock, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
+  return lookupSum(cellBase, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
 }
 // One YUV pixel: biased luma term c plus the pair's chroma terms (see kYuv).
-inline std::uint8_t lookupYuv(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::int32_t c,
+inline std::uint8_t lookupYuv(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::int32_t c,
                               std::int32_t cr, std::int32_t cg, std::int32_t cb) {
-  return lookupSum(cellBlock, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
+  return lookupSum(cellBase, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
 }
+
+// labelImage() works on chunks of 16 pixels (48 bytes of RGB). chunkIndices() gives each
+// pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in cell[] and its in-block
+// index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the same two numbers labelRgb()
+// forms. The SIMD versions do this for all 16 pixels with a few dozen vector operations;
+// what remains per pixel is cellBase[cell] + fine, one byte read and one byte store.
+constexpr int kChunk = 16;
+
+#if defined(CUBOID_CLASS_TABLE_SSE2)
+// SSE2 has no byte shuffle, so the three channels are separated with byte interleaves: one
+// round maps the byte at position n (0..46) of the 48-byte chunk to position 2n mod 47
+// (position 47 stays). After four rounds byte 3k + c (pixel k, channel c) sits at
+// 16 * (3k + c) mod 47 = 16c + k, because 16 * 3 = 48 = 1 (mod 47): vector c holds
+// channel c of pixels 0..15 in order.
+// The indices are then built byte-wise, low and high byte of each 16-bit index apart, and
+// joined by one interleave per half. SSE2 shifts 16-bit lanes only; every shift below is
+// either applied to bytes masked so that no bit crosses into the neighbouring byte, or
+// masked after it.
+inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
+  __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
+  __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
+  __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 32));
+  for (int round = 0; round < 4; ++round) {
+    const __m128i a2 = _mm_unpacklo_epi8(a, _mm_unpackhi_epi64(b, b));
+    const __m128i b2 = _mm_unpacklo_epi8(_mm_unpackhi_epi64(a, a), c);
+    const __m128i c2 = _mm_unpacklo_epi8(b, _mm_unpackhi_epi64(c, c));
+    a = a2;
+    b = b2;
+    c = c2;
+  }
+  const __m128i r = a, g = b, bl = c;
+  const auto bytes = [](int v) { return _mm_set1_epi8(static_cast<char>(v)); };
+  // cell = hi << 8 | lo with lo = (g5 & 7) << 5 | b5 and hi = r5 << 2 | g5 >> 3.
+  const __m128i cellLo = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(g, bytes(0x38)), 2),
+                                      _mm_and_si128(_mm_srli_epi16(bl, 3), bytes(0x1F)));
+  const __m128i cellHi = _mm_or_si128(_mm_srli_epi16(_mm_and_si128(r, bytes(0xF8)), 1),
+                                      _mm_and_si128(_mm_srli_epi16(g, 6), bytes(0x03)));
+  // fine = hi << 8 | lo with lo = (r & 3) << 6 | (g & 7) << 3 | (b & 7) and hi = (r & 4) >> 2.
+  const __m128i fineLo = _mm_or_si128(_mm_or_si128(_mm_slli_epi16(_mm_and_si128(r, bytes(3)), 6),
+                                                   _mm_slli_epi16(_mm_and_si128(g, bytes(7)), 3)),
+                                      _mm_and_si128(bl, bytes(7)));
+  const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(r, bytes(4)), 2);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(cell), _mm_unpacklo_epi8(cellLo, cellHi));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(fine), _mm_unpacklo_epi8(fineLo, fineHi));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(fine + 8), _mm_unpackhi_epi8(fineLo, fineHi));
+}
+#elif defined(CUBOID_CLASS_TABLE_NEON)
+// NEON loads the 16 pixels already split into channels (vld3q_u8).
+inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
+  const uint8x16x3_t p = vld3q_u8(in);
+  const uint16x8_t top = vdupq_n_u16(0xF8), low = vdupq_n_u16(7);
+  for (int half = 0; half < 2; ++half) {
+    const uint16x8_t r = vmovl_u8(half == 0 ? vget_low_u8(p.val[0]) : vget_high_u8(p.val[0]));
+    const uint16x8_t g = vmovl_u8(half == 0 ? vget_low_u8(p.val[1]) : vget_high_u8(p.val[1]));
+    const uint16x8_t b = vmovl_u8(half == 0 ? vget_low_u8(p.val[2]) : vget_high_u8(p.val[2]));
+    const uint16x8_t ci = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, top), 7), vshlq_n_u16(vandq_u16(g, top), 2)),
+                                    vshrq_n_u16(b, 3));
+    const uint16x8_t fi = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, low), 6), vshlq_n_u16(vandq_u16(g, low), 3)),
+                                    vandq_u16(b, low));
+    vst1q_u16(cell + 8 * half, ci);
+    vst1q_u16(fine + 8 * half, fi);
+  }
+}
+#else
+// Scalar twin: the same two indices, one pixel at a time.
+inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
+  for (int k = 0; k < kChunk; ++k, in += 3) {
+    const std::uint32_t s = kCellFine.r[in[0]] + kCellFine.g[in[1]] + kCellFine.b[in[2]];
+    cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
+    fine[k] = static_cast<std::uint16_t>(s >> 16);
+  }
+}
+#endif
 
 }  // namespace
 
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
   if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
   const int w = rgb.width;
-  const std::uint16_t* const cellBlock = cellBlock_;
+  const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
+  alignas(16) std::uint16_t cell[kChunk];
+  alignas(16) std::uint16_t fine[kChunk];
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
     std::uint8_t* const out = labels.row(y);
-    // Four independent pixels an iteration: three small-table reads and two dependent
-    // table reads each, no branch on the colours. Results go out as one 4-byte store.
     int x = 0;
-    for (; x + 4 <= w; x += 4, in += 12) {
-      std::uint8_t l[4];
-      l[0] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
-      l[1] = lookup(cellBlock, blocks, in[3], in[4], in[5]);
-      l[2] = lookup(cellBlock, blocks, in[6], in[7], in[8]);
-      l[3] = lookup(cellBlock, blocks, in[9], in[10], in[11]);
-      std::memcpy(out + x, l, 4);
+    for (; x + kChunk <= w; x += kChunk, in += 3 * kChunk) {
+      chunkIndices(in, cell, fine);
+      for (int k = 0; k < kChunk; ++k) out[x + k] = blocks[cellBase[cell[k]] + fine[k]];
     }
-    for (; x < w; ++x, in += 3) out[x] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
+    for (; x < w; ++x, in += 3) out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
   }
 }
 
@@ -177,7 +256,7 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
   if (yuyv.empty() || labels.empty() || yuyv.width != labels.width || yuyv.height != labels.height ||
       (yuyv.width & 1) != 0)
     return false;
-  const std::uint16_t* const cellBlock = cellBlock_;
+  const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
   for (int y = 0; y < yuyv.height; ++y) {
     const std::uint8_t* in = yuyv.row(y);
@@ -188,8 +267,8 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
       const std::int32_t du = in[1] - 128, dv = in[3] - 128;
       const std::int32_t cr = detail::kYuvVr * dv, cg = -detail::kYuvUg * du - detail::kYuvVg * dv;
       const std::int32_t cb = detail::kYuvUb * du;
-      out[x] = lookupYuv(cellBlock, blocks, kYuv.luma[in[0]], cr, cg, cb);
-      out[x + 1] = lookupYuv(cellBlock, blocks, kYuv.luma[in[2]], cr, cg, cb);
+      out[x] = lookupYuv(cellBase, blocks, kYuv.luma[in[0]], cr, cg, cb);
+      out[x + 1] = lookupYuv(cellBase, blocks, kYuv.luma[in[2]], cr, cg, cb);
     }
   }
   return true;

@@ -20,15 +20,16 @@ namespace cuboid {
 /// the configuration wins (so a configuration orders classes by priority).
 ///
 /// Speed: a two-level table over RGB. The top 5 bits of each channel pick one of 32768 cells
-/// of 8x8x8 colours; each cell points to a 512-byte block holding the label of every colour
-/// in it. Cells whose colours all share one label point to a shared constant block, so only
-/// cells on a box boundary own a block (about 13 % with the defaults, ~2 MiB). The label is
-/// then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
-/// labelImage()/labelYuyvImage() form the same two indices from three 256-entry per-channel
-/// tables whose entries add up to (in-block index << 16) | cell index (no per-pixel shifts),
-/// four pixels a step; a test checks them against labelRgb()/labelYuv() on every input.
-/// configure() builds the tables by evaluating all 2^24 colours (set-up only). YUYV pixels
-/// are converted with yuvToRgb (BT.601) and then looked up.
+/// of 8x8x8 colours; each cell holds the offset of a 512-byte block with the label of every
+/// colour in it. Cells whose colours all share one label point to a shared constant block, so
+/// only cells on a box boundary own a block (about 13 % with the defaults, ~2 MiB). The label
+/// is then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
+/// labelImage() forms the two indices of 16 pixels at a time with SIMD (SSE2 on x86-64, NEON
+/// on ARM, a scalar twin elsewhere), so a pixel costs its two table reads, one add and a store.
+/// labelYuyvImage() forms them from per-channel tables whose entries add up to
+/// (in-block index << 16) | cell index. A test checks both against labelRgb()/labelYuv() on
+/// every input. configure() builds the tables by evaluating all 2^24 colours (set-up only).
+/// YUYV pixels are converted with yuvToRgb (BT.601) and then looked up.
 class ClassTable {
 public:
   static constexpr int kMaxBoxes = 64;
@@ -48,7 +49,7 @@ public:
   std::uint8_t labelRgb(int r, int g, int b) const {
     const std::size_t cell = static_cast<std::size_t>(((r >> 3) << 10) | ((g >> 3) << 5) | (b >> 3));
     const std::size_t fine = static_cast<std::size_t>(((r & 7) << 6) | ((g & 7) << 3) | (b & 7));
-    return blocks_[(static_cast<std::size_t>(cellBlock_[cell]) << 9) | fine];
+    return blocks_[cellBase_[cell] + fine];
   }
   /// Label of one YUV sample (BT.601 studio swing, yuvToRgb).
   std::uint8_t labelYuv(int y, int u, int v) const {
@@ -66,14 +67,14 @@ public:
   /// Fraction of cells that own a block (lie on a box boundary).
   double mixedCellFraction() const { return static_cast<double>(mixedCells_) / 32768.0; }
   /// Bytes of the lookup tables.
-  std::size_t tableBytes() const { return blocks_.size() + sizeof cellBlock_; }
+  std::size_t tableBytes() const { return blocks_.size() + sizeof cellBase_; }
 
 private:
   std::uint64_t hueBits_[180] = {};
   std::uint64_t satBits_[256] = {};
   std::uint64_t valBits_[256] = {};
   std::uint8_t boxLabel_[kMaxBoxes] = {};
-  std::uint16_t cellBlock_[32768] = {};
+  std::uint32_t cellBase_[32768] = {};  ///< offset of each cell's block in blocks_ (block * 512)
   std::vector<std::uint8_t> blocks_ = std::vector<std::uint8_t>(512, 0);  ///< 512 labels a block
   int classCount_ = 0;
   int mixedCells_ = 0;
