@@ -77,8 +77,10 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
     blocks_.insert(blocks_.end(), cell, cell + 512);
     ++mixedCells_;
   }
+  configurePreTest();
   return Status::ok();
 }
+
 
 namespace {
 
@@ -156,24 +158,33 @@ inline std::uint8_t lookupYuv(const std::uint32_t* cellBase, const std::uint8_t*
   return lookupSum(cellBase, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
 }
 
-// labelImage() works on chunks of 16 pixels (48 bytes of RGB). chunkIndices() gives each
-// pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in cell[] and its in-block
-// index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the same two numbers labelRgb()
-// forms. The SIMD versions do this for all 16 pixels with a few dozen vector operations;
-// what remains per pixel is cellBase[cell] + fine, one byte read and one byte store.
+// labelImage() works on chunks of 16 pixels (48 bytes of RGB), in three steps per chunk:
+//  1. loadChannels(): the 16 pixels' red, green and blue bytes in three vectors;
+//  2. if the pre-test is on, maybeMask(): one bit per pixel that MAY be labelled. It is the
+//     test "v >= vMin and d >= (v * satK) >> 8" on the pixel's max channel v and range
+//     d = max - min, a value cone around the grey axis. A chunk whose mask is 0 is written
+//     as 16 zeros; which chunks are tested is only a speed matter (see labelImage);
+//  3. chunkIndices(): each pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in
+//     cell[] and its in-block index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the two
+//     numbers labelRgb() forms; what remains per pixel is cellBase[cell] + fine, one byte
+//     read and one byte store.
+// The pre-test never rejects a labelled colour: configure() derives vMin and satK from the
+// labelled colours themselves and then runs maybeMask() on every labelled colour, turning
+// the pre-test off if any were rejected. The scalar twin preTestPasses() is the same test.
 constexpr int kChunk = 16;
+constexpr int kMaxBackoff = 16;  // chunks; measured against 4 and 8 on the synthetic sets
 
 #if defined(CUBOID_CLASS_TABLE_SSE2)
+struct Channels {
+  __m128i r, g, b;
+};
+
 // SSE2 has no byte shuffle, so the three channels are separated with byte interleaves: one
 // round maps the byte at position n (0..46) of the 48-byte chunk to position 2n mod 47
 // (position 47 stays). After four rounds byte 3k + c (pixel k, channel c) sits at
 // 16 * (3k + c) mod 47 = 16c + k, because 16 * 3 = 48 = 1 (mod 47): vector c holds
 // channel c of pixels 0..15 in order.
-// The indices are then built byte-wise, low and high byte of each 16-bit index apart, and
-// joined by one interleave per half. SSE2 shifts 16-bit lanes only; every shift below is
-// either applied to bytes masked so that no bit crosses into the neighbouring byte, or
-// masked after it.
-inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
+inline Channels loadChannels(const std::uint8_t* in) {
   __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
   __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
   __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 32));
@@ -185,27 +196,67 @@ inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint1
     b = b2;
     c = c2;
   }
-  const __m128i r = a, g = b, bl = c;
-  const auto bytes = [](int v) { return _mm_set1_epi8(static_cast<char>(v)); };
+  return Channels{a, b, c};
+}
+
+inline __m128i bytes(int v) { return _mm_set1_epi8(static_cast<char>(v)); }
+
+// (v * satK) >> 8 per byte: the even bytes and the odd bytes (shifted up 8) each as 16-bit
+// lanes through the unsigned high-half multiply; the products stay below 2^16.
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  const __m128i v = _mm_max_epu8(_mm_max_epu8(p.r, p.g), p.b);
+  const __m128i d = _mm_sub_epi8(v, _mm_min_epu8(_mm_min_epu8(p.r, p.g), p.b));
+  const __m128i evens = _mm_mulhi_epu16(_mm_and_si128(v, _mm_set1_epi16(0x00FF)), _mm_set1_epi16(static_cast<short>(t.satK << 8)));
+  const __m128i odds = _mm_mulhi_epu16(_mm_andnot_si128(_mm_set1_epi16(0x00FF), v), _mm_set1_epi16(static_cast<short>(t.satK)));
+  const __m128i need = _mm_or_si128(evens, _mm_slli_epi16(odds, 8));
+  // Unsigned "a < b" is "b -sat a != 0"; a pixel may be labelled when neither fails.
+  const __m128i fail = _mm_or_si128(_mm_subs_epu8(bytes(t.vMin), v), _mm_subs_epu8(need, d));
+  return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(fail, _mm_setzero_si128())));
+}
+
+// The indices are built byte-wise, low and high byte of each 16-bit index apart, and joined
+// by one interleave per half. SSE2 shifts 16-bit lanes only; every shift below is either
+// applied to bytes masked so that no bit crosses into the neighbouring byte, or masked after.
+inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
   // cell = hi << 8 | lo with lo = (g5 & 7) << 5 | b5 and hi = r5 << 2 | g5 >> 3.
-  const __m128i cellLo = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(g, bytes(0x38)), 2),
-                                      _mm_and_si128(_mm_srli_epi16(bl, 3), bytes(0x1F)));
-  const __m128i cellHi = _mm_or_si128(_mm_srli_epi16(_mm_and_si128(r, bytes(0xF8)), 1),
-                                      _mm_and_si128(_mm_srli_epi16(g, 6), bytes(0x03)));
+  const __m128i cellLo = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(p.g, bytes(0x38)), 2),
+                                      _mm_and_si128(_mm_srli_epi16(p.b, 3), bytes(0x1F)));
+  const __m128i cellHi = _mm_or_si128(_mm_srli_epi16(_mm_and_si128(p.r, bytes(0xF8)), 1),
+                                      _mm_and_si128(_mm_srli_epi16(p.g, 6), bytes(0x03)));
   // fine = hi << 8 | lo with lo = (r & 3) << 6 | (g & 7) << 3 | (b & 7) and hi = (r & 4) >> 2.
-  const __m128i fineLo = _mm_or_si128(_mm_or_si128(_mm_slli_epi16(_mm_and_si128(r, bytes(3)), 6),
-                                                   _mm_slli_epi16(_mm_and_si128(g, bytes(7)), 3)),
-                                      _mm_and_si128(bl, bytes(7)));
-  const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(r, bytes(4)), 2);
+  const __m128i fineLo = _mm_or_si128(_mm_or_si128(_mm_slli_epi16(_mm_and_si128(p.r, bytes(3)), 6),
+                                                   _mm_slli_epi16(_mm_and_si128(p.g, bytes(7)), 3)),
+                                      _mm_and_si128(p.b, bytes(7)));
+  const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(p.r, bytes(4)), 2);
   _mm_storeu_si128(reinterpret_cast<__m128i*>(cell), _mm_unpacklo_epi8(cellLo, cellHi));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(fine), _mm_unpacklo_epi8(fineLo, fineHi));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(fine + 8), _mm_unpackhi_epi8(fineLo, fineHi));
 }
+
+inline void storeZeros(std::uint8_t* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128()); }
 #elif defined(CUBOID_CLASS_TABLE_NEON)
-// NEON loads the 16 pixels already split into channels (vld3q_u8).
-inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
-  const uint8x16x3_t p = vld3q_u8(in);
+// NEON loads the 16 pixels already split into channels.
+using Channels = uint8x16x3_t;
+inline Channels loadChannels(const std::uint8_t* in) { return vld3q_u8(in); }
+
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  const uint8x16_t v = vmaxq_u8(vmaxq_u8(p.val[0], p.val[1]), p.val[2]);
+  const uint8x16_t d = vsubq_u8(v, vminq_u8(vminq_u8(p.val[0], p.val[1]), p.val[2]));
+  const uint8x8_t k = vdup_n_u8(t.satK);
+  const uint8x16_t need = vcombine_u8(vshrn_n_u16(vmull_u8(vget_low_u8(v), k), 8),
+                                      vshrn_n_u16(vmull_u8(vget_high_u8(v), k), 8));
+  const uint8x16_t ok = vandq_u8(vcgeq_u8(v, vdupq_n_u8(t.vMin)), vcgeq_u8(d, need));
+  // One bit per pixel: lane k keeps bit k % 8 of its half, the halves are summed pairwise.
+  static const std::uint8_t kBits[16] = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+  const uint8x16_t bits = vandq_u8(ok, vld1q_u8(kBits));
+  uint8x8_t sum = vpadd_u8(vget_low_u8(bits), vget_high_u8(bits));
+  sum = vpadd_u8(sum, sum);
+  sum = vpadd_u8(sum, sum);
+  return static_cast<std::uint32_t>(vget_lane_u8(sum, 0)) | (static_cast<std::uint32_t>(vget_lane_u8(sum, 1)) << 8);
+}
+
+inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
   const uint16x8_t top = vdupq_n_u16(0xF8), low = vdupq_n_u16(7);
   for (int half = 0; half < 2; ++half) {
     const uint16x8_t r = vmovl_u8(half == 0 ? vget_low_u8(p.val[0]) : vget_high_u8(p.val[0]));
@@ -219,32 +270,117 @@ inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint1
     vst1q_u16(fine + 8 * half, fi);
   }
 }
+
+inline void storeZeros(std::uint8_t* out) { vst1q_u8(out, vdupq_n_u8(0)); }
 #else
-// Scalar twin: the same two indices, one pixel at a time.
-inline void chunkIndices(const std::uint8_t* in, std::uint16_t* cell, std::uint16_t* fine) {
+// Scalar twin of the SIMD steps, one pixel at a time.
+struct Channels {
+  const std::uint8_t* in;
+};
+inline Channels loadChannels(const std::uint8_t* in) { return Channels{in}; }
+
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  std::uint32_t mask = 0;
+  for (int k = 0; k < kChunk; ++k)
+    if (ClassTable::preTestPasses(t, p.in[3 * k], p.in[3 * k + 1], p.in[3 * k + 2])) mask |= 1u << k;
+  return mask;
+}
+
+inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
+  const std::uint8_t* in = p.in;
   for (int k = 0; k < kChunk; ++k, in += 3) {
     const std::uint32_t s = kCellFine.r[in[0]] + kCellFine.g[in[1]] + kCellFine.b[in[2]];
     cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
     fine[k] = static_cast<std::uint16_t>(s >> 16);
   }
 }
+
+inline void storeZeros(std::uint8_t* out) { std::memset(out, 0, kChunk); }
 #endif
 
 }  // namespace
+
+void ClassTable::configurePreTest() {
+  // Step 3: the pre-test's parameters from the labelled colours: vMin is their smallest max
+  // channel and satK the largest k with d >= v * k / 256 for all of them, so by construction
+  // each passes "v >= vMin and d >= (v * satK) >> 8". Only cells with a labelled colour are
+  // visited (a cell whose offset is 0 is uniformly unlabelled).
+  int vMin = 255, satK = 255;
+  for (int i = 0; i < 32768; ++i) {
+    if (cellBase_[i] == 0) continue;
+    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+    for (int f = 0; f < 512; ++f) {
+      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
+      const int r = r0 + (f >> 6), g = g0 + ((f >> 3) & 7), b = b0 + (f & 7);
+      const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+      const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+      vMin = v < vMin ? v : vMin;
+      if (v > 0 && (v - mn) * 256 / v < satK) satK = (v - mn) * 256 / v;
+    }
+  }
+  preTest_ = PreTest{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK)};
+  // Step 4: the SIMD test itself (maybeMask, the code labelImage runs) on every labelled
+  // colour, 16 at a time; one rejected colour turns the pre-test off.
+  std::uint8_t chunk[3 * kChunk];
+  int n = 0;
+  bool ok = true;
+  const auto flush = [&]() {
+    for (int k = n; k < kChunk; ++k) std::memcpy(chunk + 3 * k, chunk, 3);  // pad with a labelled colour
+    ok = ok && maybeMask(loadChannels(chunk), preTest_) == (1u << kChunk) - 1;
+    n = 0;
+  };
+  for (int i = 0; i < 32768 && ok; ++i) {
+    if (cellBase_[i] == 0) continue;
+    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+    for (int f = 0; f < 512; ++f) {
+      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
+      chunk[3 * n] = static_cast<std::uint8_t>(r0 + (f >> 6));
+      chunk[3 * n + 1] = static_cast<std::uint8_t>(g0 + ((f >> 3) & 7));
+      chunk[3 * n + 2] = static_cast<std::uint8_t>(b0 + (f & 7));
+      if (++n == kChunk) flush();
+    }
+  }
+  if (n > 0) flush();
+  preTest_.enabled = ok;
+}
+
+std::uint32_t ClassTable::preTestMask16(const std::uint8_t* rgb48) const {
+  return maybeMask(loadChannels(rgb48), preTest_);
+}
 
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
   if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
   const int w = rgb.width;
   const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
+  const PreTest pre = preTest_;
   alignas(16) std::uint16_t cell[kChunk];
   alignas(16) std::uint16_t fine[kChunk];
+  // Which chunks get the pre-test is a speed choice only: a chunk that is not tested, or
+  // not rejected, is looked up, which is always exact. The test pays where whole chunks are
+  // unlabelled (grey, dark or pale ground); where it keeps failing (saturated ground such as
+  // grass or sand) it is skipped for the next 1, 2, 4, ... kMaxBackoff chunks after each
+  // failure, and tested on every chunk again after a rejection.
+  int skip = 0, backoff = 0;
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
     std::uint8_t* const out = labels.row(y);
     int x = 0;
     for (; x + kChunk <= w; x += kChunk, in += 3 * kChunk) {
-      chunkIndices(in, cell, fine);
+      const Channels p = loadChannels(in);
+      if (pre.enabled) {
+        if (skip > 0) {
+          --skip;
+        } else if (maybeMask(p, pre) == 0) {
+          backoff = 0;
+          storeZeros(out + x);
+          continue;
+        } else {
+          backoff = backoff == 0 ? 1 : (backoff < kMaxBackoff ? 2 * backoff : kMaxBackoff);
+          skip = backoff;
+        }
+      }
+      chunkIndices(p, cell, fine);
       for (int k = 0; k < kChunk; ++k) out[x + k] = blocks[cellBase[cell[k]] + fine[k]];
     }
     for (; x < w; ++x, in += 3) out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);

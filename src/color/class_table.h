@@ -63,6 +63,25 @@ public:
   /// or an odd width.
   bool labelYuyvImage(const ImageView<const std::uint8_t>& yuyv, const ImageView<std::uint8_t>& labels) const;
 
+  /// Conservative pre-test of labelImage(): a colour with max channel v and d = max - min
+  /// can only be labelled if v >= vMin and d >= (v * satK) >> 8. configure() derives the two
+  /// numbers from the labelled colours and checks the SIMD test on every labelled colour;
+  /// `enabled` is false if that check failed (never seen; then every pixel is looked up).
+  struct PreTest {
+    bool enabled = false;
+    std::uint8_t vMin = 0;
+    std::uint8_t satK = 0;
+  };
+  const PreTest& preTest() const { return preTest_; }
+  /// Scalar twin of the pre-test (whatever `enabled` says).
+  static bool preTestPasses(const PreTest& t, int r, int g, int b) {
+    const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+    const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+    return v >= t.vMin && v - mn >= ((v * t.satK) >> 8);
+  }
+  /// The SIMD pre-test (as labelImage runs it) on 16 RGB pixels: bit k set if pixel k passes.
+  std::uint32_t preTestMask16(const std::uint8_t* rgb48) const;
+
   int classCount() const { return classCount_; }
   /// Fraction of cells that own a block (lie on a box boundary).
   double mixedCellFraction() const { return static_cast<double>(mixedCells_) / 32768.0; }
@@ -76,8 +95,11 @@ private:
   std::uint8_t boxLabel_[kMaxBoxes] = {};
   std::uint32_t cellBase_[32768] = {};  ///< offset of each cell's block in blocks_ (block * 512)
   std::vector<std::uint8_t> blocks_ = std::vector<std::uint8_t>(512, 0);  ///< 512 labels a block
+  PreTest preTest_;
   int classCount_ = 0;
   int mixedCells_ = 0;
+
+  void configurePreTest();
 };
 
 }  // namespace cuboid
