@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// ClassTable's labelImage pre-test and chunked look-up: never rejects a labelled colour, the
+// SIMD test equals its scalar twin on every colour, and images of any width and row stride
+// are labelled exactly as labelRgb() labels each pixel, for the defaults and odd configurations.
+#include "color/class_table.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "color_test_util.h"
+#include "reference_impls.h"
+
+namespace cuboid {
+namespace {
+
+BrickClass klass(const char* name, std::vector<HsvBox> boxes) {
+  BrickClass k;
+  k.name = name;
+  k.hsv = std::move(boxes);
+  return k;
+}
+
+// Configurations that stress the pre-test's derivation: wide and wrapping hue boxes, a box
+// over every hue, 64 boxes, low saturation and value floors, upper bounds below 255.
+std::vector<std::vector<BrickClass>> oddConfigurations() {
+  std::vector<std::vector<BrickClass>> all;
+  all.push_back(Config::defaults().classes);
+  all.push_back({klass("wide", {HsvBox{20, 150, 60, 255, 30, 255}}), klass("wrap", {HsvBox{100, 60, 200, 255, 200, 255}})});
+  all.push_back({klass("allhues", {HsvBox{0, 180, 40, 255, 60, 255}})});
+  all.push_back({klass("grey", {HsvBox{0, 180, 0, 30, 100, 200}}), klass("red", {HsvBox{170, 8, 90, 255, 50, 255}})});
+  all.push_back({klass("dim", {HsvBox{30, 40, 5, 255, 0, 255}}), klass("band", {HsvBox{100, 110, 120, 140, 20, 90}})});
+  std::vector<BrickClass> many;
+  for (int k = 0; k < 8; ++k) {
+    std::vector<HsvBox> boxes;
+    for (int b = 0; b < 8; ++b) {
+      const int h0 = (k * 23 + b * 7) % 180;
+      boxes.push_back(HsvBox{h0, (h0 + 3 + b) % 180, 60 + 10 * b, 255 - 5 * k, 30 + 8 * k, 255});
+    }
+    many.push_back(klass(("many" + std::to_string(k)).c_str(), boxes));
+  }
+  all.push_back(many);
+  return all;
+}
+
+TEST(ClassTablePreTest, NeverRejectsALabelledColourAndSimdEqualsScalar) {
+  for (const std::vector<BrickClass>& classes : oddConfigurations()) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    const ClassTable::PreTest pre = t.preTest();
+    EXPECT_TRUE(pre.enabled) << classes[0].name;
+    std::uint8_t chunk[48];
+    long passed = 0;
+    for (int r = 0; r < 256; ++r) {
+      for (int g = 0; g < 256; ++g) {
+        for (int b0 = 0; b0 < 256; b0 += 16) {
+          std::uint32_t want = 0;
+          for (int k = 0; k < 16; ++k) {
+            const int b = b0 + k;
+            chunk[3 * k] = static_cast<std::uint8_t>(r);
+            chunk[3 * k + 1] = static_cast<std::uint8_t>(g);
+            chunk[3 * k + 2] = static_cast<std::uint8_t>(b);
+            const bool pass = ClassTable::preTestPasses(pre, r, g, b);
+            if (t.labelRgb(r, g, b) != 0 && !pass)
+              FAIL() << classes[0].name << ": labelled " << r << "," << g << "," << b << " rejected";
+            want |= pass ? 1u << k : 0u;
+            passed += pass;
+          }
+          const std::uint32_t got = t.preTestMask16(chunk);
+          if (got != want) FAIL() << classes[0].name << ": simd " << got << " scalar " << want << " at " << r << "," << g << "," << b0;
+        }
+      }
+    }
+    // Informative: how much of the RGB cube the pre-test lets through.
+    RecordProperty(classes[0].name + "_pass_fraction", std::to_string(static_cast<double>(passed) / (1 << 24)));
+  }
+}
+
+TEST(ClassTablePreTest, DefaultsRejectGreyDarkAndPaleAndPassBrickColours) {
+  ClassTable t;
+  ASSERT_TRUE(t.configure(Config::defaults().classes).isOk());
+  const ClassTable::PreTest pre = t.preTest();
+  ASSERT_TRUE(pre.enabled);
+  // The defaults' floors: v >= 40 and s >= 80 (green and blue) give vMin 40 and a cone a bit
+  // wider than s = 80 (the derivation rounds towards passing).
+  EXPECT_EQ(pre.vMin, 40);
+  EXPECT_GE(pre.satK, 70);
+  EXPECT_LE(pre.satK, 80);
+  EXPECT_FALSE(ClassTable::preTestPasses(pre, 128, 128, 128));
+  EXPECT_FALSE(ClassTable::preTestPasses(pre, 20, 10, 10));
+  EXPECT_FALSE(ClassTable::preTestPasses(pre, 150, 130, 110));  // pale sand, s = 68
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 150, 120, 90));     // s = 102: only hue rejects it
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 210, 30, 30));
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 40, 180, 50));
+}
+
+// Labels an image through a view with the given row stride (bytes, >= 3 * width) and checks
+// every pixel against labelRgb(). Pixels: runs of grey (rejected chunks), runs of brick
+// colours and random colours, so chunks are rejected, accepted and skipped by the backoff.
+void checkImage(const ClassTable& t, int width, int height, std::size_t stride, std::uint64_t seed) {
+  std::vector<std::uint8_t> buf(stride * static_cast<std::size_t>(height) + 1, 0xA5);
+  std::vector<std::uint8_t> lab(static_cast<std::size_t>(width + 3) * static_cast<std::size_t>(height), 0xEE);
+  test::SplitMix64 rng(seed);
+  for (int y = 0; y < height; ++y) {
+    std::uint8_t* row = buf.data() + static_cast<std::size_t>(y) * stride;
+    int x = 0;
+    while (x < width) {
+      const int run = 1 + rng.below(40), kind = rng.below(4);
+      const Rgb8 brick[] = {{210, 30, 30}, {40, 180, 50}, {30, 60, 210}, {250, 130, 20}};
+      const Rgb8 base = kind == 0 ? Rgb8{128, 128, 128} : brick[rng.below(4)];
+      for (int i = 0; i < run && x < width; ++i, ++x) {
+        std::uint8_t* p = row + 3 * x;
+        if (kind == 3) {
+          p[0] = static_cast<std::uint8_t>(rng.below(256));
+          p[1] = static_cast<std::uint8_t>(rng.below(256));
+          p[2] = static_cast<std::uint8_t>(rng.below(256));
+        } else {
+          p[0] = base.r;
+          p[1] = base.g;
+          p[2] = base.b;
+        }
+      }
+    }
+  }
+  const ImageView<const Rgb8> in{width, height, stride, reinterpret_cast<const Rgb8*>(buf.data())};
+  const std::size_t labStride = static_cast<std::size_t>(width + 3);
+  const ImageView<std::uint8_t> out{width, height, labStride, lab.data()};
+  t.labelImage(in, out);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* row = buf.data() + static_cast<std::size_t>(y) * stride;
+    for (int x = 0; x < width; ++x)
+      ASSERT_EQ(out.at(x, y), t.labelRgb(row[3 * x], row[3 * x + 1], row[3 * x + 2]))
+          << "w " << width << " stride " << stride << " at " << x << "," << y;
+    for (int x = width; x < width + 3; ++x) ASSERT_EQ(lab[static_cast<std::size_t>(y) * labStride + x], 0xEE) << "wrote past the row";
+  }
+}
+
+TEST(ClassTablePreTest, ImagesOfAnyWidthAndStrideEqualPerPixelLookup) {
+  for (const std::vector<BrickClass>& classes : oddConfigurations()) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    std::uint64_t seed = 1;
+    for (int width : {1, 2, 15, 16, 17, 31, 32, 33, 47, 100, 259, 640}) {
+      checkImage(t, width, 9, 3 * static_cast<std::size_t>(width), seed++);      // packed rows
+      checkImage(t, width, 9, 3 * static_cast<std::size_t>(width) + 7, seed++);  // odd stride
+    }
+  }
+}
+
+TEST(ClassTablePreTest, EveryColourThroughLabelImageForOddConfigurations) {
+  // As ImageLabellingEqualsPerPixelLookupOnEveryColour (hsv_test), for the odd configurations.
+  for (const std::vector<BrickClass>& classes : oddConfigurations()) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    Image<Rgb8> rgb(259, 256);
+    Image<std::uint8_t> labels(259, 256);
+    for (int r = 0; r < 256; ++r) {
+      for (int g = 0; g < 256; ++g)
+        for (int x = 0; x < 259; ++x)
+          rgb.at(x, g) = Rgb8{static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(x & 255)};
+      t.labelImage(rgb.view().asConst(), labels.view());
+      for (int g = 0; g < 256; ++g)
+        for (int x = 0; x < 259; ++x)
+          if (labels.at(x, g) != t.labelRgb(r, g, x & 255)) FAIL() << classes[0].name << " rgb " << r << "," << g << "," << (x & 255);
+    }
+  }
+}
+
+TEST(ClassTablePreTest, TableEqualsReferenceForOddConfigurations) {
+  // The table (and so labelImage) against the box-scanning reference on every colour.
+  for (const std::vector<BrickClass>& classes : oddConfigurations()) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    for (int r = 0; r < 256; ++r)
+      for (int g = 0; g < 256; ++g)
+        for (int b = 0; b < 256; ++b) {
+          const Hsv8 p = rgbToHsv(r, g, b);
+          if (t.labelRgb(r, g, b) != test::classifyReference(classes, p.h, p.s, p.v))
+            FAIL() << classes[0].name << " rgb " << r << "," << g << "," << b;
+        }
+  }
+}
+
+}  // namespace
+}  // namespace cuboid
