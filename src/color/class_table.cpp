@@ -14,6 +14,42 @@
 
 namespace cuboid {
 
+namespace {
+
+std::size_t uniformBlocks(std::size_t classes) { return classes + 1; }
+
+// A two-level table over three 8-bit channels (a, b, c): cell (a >> 3) << 10 | (b >> 3) << 5 |
+// (c >> 3) holds the offset of its 512-byte block, entry (a & 7) << 6 | (b & 7) << 3 | (c & 7)
+// of which is labelOf(a, b, c). Blocks 0..uniform-1 hold one label each and are shared by
+// the cells whose 512 labels agree; every other cell gets its own block. An offset is
+// block * 512, at most (32768 + 255) * 512, well inside 32 bits, so a look-up adds the
+// in-block index without a shift. Returns the number of cells with their own block.
+template <typename LabelOf>
+int buildTwoLevel(std::size_t uniform, std::uint32_t* cellBase, std::vector<std::uint8_t>& blocks, LabelOf labelOf) {
+  blocks.assign(uniform * 512, 0);
+  for (std::size_t k = 0; k < uniform; ++k) std::memset(blocks.data() + k * 512, static_cast<int>(k), 512);
+  int mixed = 0;
+  std::uint8_t cell[512];
+  for (int i = 0; i < 32768; ++i) {
+    const int a0 = (i >> 10) << 3, b0 = ((i >> 5) & 31) << 3, c0 = (i & 31) << 3;
+    bool same = true;
+    for (int f = 0; f < 512; ++f) {
+      cell[f] = labelOf(a0 + (f >> 6), b0 + ((f >> 3) & 7), c0 + (f & 7));
+      same = same && cell[f] == cell[0];
+    }
+    if (same) {
+      cellBase[i] = std::uint32_t{cell[0]} << 9;
+      continue;
+    }
+    cellBase[i] = static_cast<std::uint32_t>(blocks.size());
+    blocks.insert(blocks.end(), cell, cell + 512);
+    ++mixed;
+  }
+  return mixed;
+}
+
+}  // namespace
+
 Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   if (classes.empty()) return Status::error(Errc::InvalidArgument, "classes: at least one brick class is needed");
   if (classes.size() > 254) return Status::error(Errc::InvalidArgument, "classes: %zu classes, at most 254", classes.size());
@@ -52,31 +88,13 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   }
   classCount_ = static_cast<int>(classes.size());
 
-  // Step 2: the two-level table. Blocks 0..classes hold one label each (uniform cells);
-  // every cell whose 512 colours disagree gets its own block. A cell stores its block's
-  // offset (block * 512, at most (32768 + 255) * 512, well inside 32 bits), so a lookup
-  // adds the in-block index without a shift.
-  const std::size_t uniformBlocks = classes.size() + 1;
-  blocks_.assign(uniformBlocks * 512, 0);
-  for (std::size_t k = 0; k < uniformBlocks; ++k)
-    std::memset(blocks_.data() + k * 512, static_cast<int>(k), 512);
-  mixedCells_ = 0;
-  std::uint8_t cell[512];
-  for (int i = 0; i < 32768; ++i) {
-    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
-    bool uniform = true;
-    for (int f = 0; f < 512; ++f) {
-      cell[f] = classifyRgb(r0 + (f >> 6), g0 + ((f >> 3) & 7), b0 + (f & 7));
-      uniform = uniform && cell[f] == cell[0];
-    }
-    if (uniform) {
-      cellBase_[i] = std::uint32_t{cell[0]} << 9;
-      continue;
-    }
-    cellBase_[i] = static_cast<std::uint32_t>(blocks_.size());
-    blocks_.insert(blocks_.end(), cell, cell + 512);
-    ++mixedCells_;
-  }
+  // Step 2: the two-level table over RGB, every entry classifyRgb() of its colour.
+  mixedCells_ = buildTwoLevel(uniformBlocks(classes.size()), cellBase_, blocks_,
+                              [this](int r, int g, int b) { return classifyRgb(r, g, b); });
+  // Step 2b: the same over (Y, U, V) for labelYuyvImage(), every entry labelYuv() of its
+  // triple (BT.601 conversion, then the RGB table), so a YUYV pixel is one look-up as well.
+  yuvMixedCells_ = buildTwoLevel(uniformBlocks(classes.size()), yuvCellBase_, yuvBlocks_,
+                                 [this](int y, int u, int v) { return labelYuv(y, u, v); });
   configurePreTest();
   return Status::ok();
 }
@@ -105,43 +123,6 @@ constexpr CellFineTables makeCellFineTables() {
 
 constexpr CellFineTables kCellFine = makeCellFineTables();
 
-// YUYV: yuvToRgb's clamp to 0..255 folded into the per-channel tables. A channel's
-// fixed-point value t (before clamping) is shifted up by kClampBias << 16 so that it is
-// never negative; then (t >> 16) - kClampBias is floor(t / 65536), and clamping that to
-// 0..255 is exactly yuvToRgb's "clamp t to [0, 255 << 16], then >> 16". The tables hold
-// kCellFine's entry of the clamped value, so a YUV pixel costs three adds, three shifts
-// and three small-table reads instead of a multiply and six compares.
-constexpr int kClampBias = 512;
-constexpr int kLumaMin = detail::kYuvLuma * (0 - 16) + detail::kYuvRound + (kClampBias << 16);
-constexpr int kLumaMax = detail::kYuvLuma * (255 - 16) + detail::kYuvRound + (kClampBias << 16);
-constexpr int kClampEntries = ((kLumaMax + detail::kYuvUb * 127) >> 16) + 1;
-// The extremes of each channel's biased value stay positive and inside 32 bits and the tables.
-static_assert(kLumaMin - detail::kYuvUb * 128 > 0, "bias too small: U->B term can go negative");
-static_assert(kLumaMin - detail::kYuvVr * 128 > 0, "bias too small: V->R term can go negative");
-static_assert(kLumaMin - detail::kYuvUg * 127 - detail::kYuvVg * 127 > 0, "bias too small: G terms");
-static_assert(kLumaMax + detail::kYuvUb * 127 < (1 << 30), "overflow");
-static_assert(kLumaMax + detail::kYuvVr * 127 < (kClampEntries << 16), "R beyond the table");
-static_assert(kLumaMax + detail::kYuvUg * 128 + detail::kYuvVg * 128 < (kClampEntries << 16), "G beyond the table");
-
-struct YuvTables {
-  std::int32_t luma[256];  ///< biased luma term of every Y
-  std::uint32_t r[kClampEntries], g[kClampEntries], b[kClampEntries];
-};
-
-constexpr YuvTables makeYuvTables() {
-  YuvTables t{};
-  for (int y = 0; y < 256; ++y) t.luma[y] = detail::kYuvLuma * (y - 16) + detail::kYuvRound + (kClampBias << 16);
-  for (int k = 0; k < kClampEntries; ++k) {
-    const int c = k - kClampBias < 0 ? 0 : (k - kClampBias > 255 ? 255 : k - kClampBias);
-    t.r[k] = kCellFine.r[c];
-    t.g[k] = kCellFine.g[c];
-    t.b[k] = kCellFine.b[c];
-  }
-  return t;
-}
-
-constexpr YuvTables kYuv = makeYuvTables();
-
 // The label of one colour from the split index; equals ClassTable::labelRgb() (same cell,
 // same in-block index). Table pointers are passed in as locals so that the byte stores of the
 // caller, which may alias anything, do not force the compiler to reload them every pixel.
@@ -152,13 +133,7 @@ inline std::uint8_t lookup(const std::uint32_t* cellBase, const std::uint8_t* bl
                            std::uint32_t g, std::uint32_t b) {
   return lookupSum(cellBase, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
 }
-// One YUV pixel: biased luma term c plus the pair's chroma terms (see kYuv).
-inline std::uint8_t lookupYuv(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::int32_t c,
-                              std::int32_t cr, std::int32_t cg, std::int32_t cb) {
-  return lookupSum(cellBase, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
-}
-
-// labelImage() works on chunks of 16 pixels (48 bytes of RGB), in three steps per chunk:
+// labelImage() works on chunks of 16 pixels (48 bytes of RGB), in four steps per chunk:
 //  1. loadChannels(): the 16 pixels' red, green and blue bytes in three vectors;
 //  2. if the pre-test is on, maybeMask(): one bit per pixel that MAY be labelled. It is the
 //     test "v >= vMin and d >= (v * satK) >> 8" on the pixel's max channel v and range
@@ -166,12 +141,20 @@ inline std::uint8_t lookupYuv(const std::uint32_t* cellBase, const std::uint8_t*
 //     as 16 zeros; which chunks are tested is only a speed matter (see labelImage);
 //  3. chunkIndices(): each pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in
 //     cell[] and its in-block index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the two
-//     numbers labelRgb() forms; what remains per pixel is cellBase[cell] + fine, one byte
-//     read and one byte store.
+//     numbers labelRgb() forms;
+//  4. lookupChunk(): per pixel what remains is cellBase[cell] + fine, one byte read and one
+//     byte store.
 // The pre-test never rejects a labelled colour: configure() derives vMin and satK from the
 // labelled colours themselves and then runs maybeMask() on every labelled colour, turning
 // the pre-test off if any were rejected. The scalar twin preTestPasses() is the same test.
 constexpr int kChunk = 16;
+
+// The two indices of a chunk's pixels; fine[] is 32-bit so that the add can read it straight
+// from memory.
+struct ChunkIndices {
+  alignas(16) std::uint16_t cell[kChunk];
+  alignas(16) std::uint32_t fine[kChunk];
+};
 constexpr int kMaxBackoff = 16;  // chunks; measured against 4 and 8 on the synthetic sets
 
 #if defined(CUBOID_CLASS_TABLE_SSE2)
@@ -201,6 +184,18 @@ inline Channels loadChannels(const std::uint8_t* in) {
 
 inline __m128i bytes(int v) { return _mm_set1_epi8(static_cast<char>(v)); }
 
+// 16 YUYV pixels (32 bytes, Y0 U Y1 V per pair): Y from the even bytes, U and V (bytes 1 and
+// 3 of each pair) each repeated for both pixels of the pair.
+inline Channels loadYuyv(const std::uint8_t* in) {
+  const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
+  const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
+  const __m128i lowBytes = _mm_set1_epi16(0x00FF);
+  const __m128i y = _mm_packus_epi16(_mm_and_si128(a, lowBytes), _mm_and_si128(b, lowBytes));
+  const __m128i uv = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));  // U V U V ...
+  const __m128i u = _mm_and_si128(uv, lowBytes), v = _mm_srli_epi16(uv, 8);
+  return Channels{y, _mm_or_si128(u, _mm_slli_epi16(u, 8)), _mm_or_si128(v, _mm_slli_epi16(v, 8))};
+}
+
 // (v * satK) >> 8 per byte: the even bytes and the odd bytes (shifted up 8) each as 16-bit
 // lanes through the unsigned high-half multiply; the products stay below 2^16.
 inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
@@ -217,7 +212,7 @@ inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) 
 // The indices are built byte-wise, low and high byte of each 16-bit index apart, and joined
 // by one interleave per half. SSE2 shifts 16-bit lanes only; every shift below is either
 // applied to bytes masked so that no bit crosses into the neighbouring byte, or masked after.
-inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
   // cell = hi << 8 | lo with lo = (g5 & 7) << 5 | b5 and hi = r5 << 2 | g5 >> 3.
   const __m128i cellLo = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(p.g, bytes(0x38)), 2),
                                       _mm_and_si128(_mm_srli_epi16(p.b, 3), bytes(0x1F)));
@@ -228,10 +223,14 @@ inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* 
                                                    _mm_slli_epi16(_mm_and_si128(p.g, bytes(7)), 3)),
                                       _mm_and_si128(p.b, bytes(7)));
   const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(p.r, bytes(4)), 2);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(cell), _mm_unpacklo_epi8(cellLo, cellHi));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(fine), _mm_unpacklo_epi8(fineLo, fineHi));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(fine + 8), _mm_unpackhi_epi8(fineLo, fineHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell), _mm_unpacklo_epi8(cellLo, cellHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i fine0 = _mm_unpacklo_epi8(fineLo, fineHi), fine1 = _mm_unpackhi_epi8(fineLo, fineHi);
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine), _mm_unpacklo_epi16(fine0, zero));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 4), _mm_unpackhi_epi16(fine0, zero));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 8), _mm_unpacklo_epi16(fine1, zero));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 12), _mm_unpackhi_epi16(fine1, zero));
 }
 
 inline void storeZeros(std::uint8_t* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128()); }
@@ -239,6 +238,17 @@ inline void storeZeros(std::uint8_t* out) { _mm_storeu_si128(reinterpret_cast<__
 // NEON loads the 16 pixels already split into channels.
 using Channels = uint8x16x3_t;
 inline Channels loadChannels(const std::uint8_t* in) { return vld3q_u8(in); }
+// 16 YUYV pixels: vld4 splits even Y, U, odd Y, V; the zips put Y in pixel order and repeat
+// U and V for both pixels of a pair.
+inline Channels loadYuyv(const std::uint8_t* in) {
+  const uint8x8x4_t q = vld4_u8(in);
+  const uint8x8x2_t y = vzip_u8(q.val[0], q.val[2]), u = vzip_u8(q.val[1], q.val[1]), v = vzip_u8(q.val[3], q.val[3]);
+  Channels p;
+  p.val[0] = vcombine_u8(y.val[0], y.val[1]);
+  p.val[1] = vcombine_u8(u.val[0], u.val[1]);
+  p.val[2] = vcombine_u8(v.val[0], v.val[1]);
+  return p;
+}
 
 inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
   const uint8x16_t v = vmaxq_u8(vmaxq_u8(p.val[0], p.val[1]), p.val[2]);
@@ -256,7 +266,7 @@ inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) 
   return static_cast<std::uint32_t>(vget_lane_u8(sum, 0)) | (static_cast<std::uint32_t>(vget_lane_u8(sum, 1)) << 8);
 }
 
-inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
   const uint16x8_t top = vdupq_n_u16(0xF8), low = vdupq_n_u16(7);
   for (int half = 0; half < 2; ++half) {
     const uint16x8_t r = vmovl_u8(half == 0 ? vget_low_u8(p.val[0]) : vget_high_u8(p.val[0]));
@@ -266,8 +276,9 @@ inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* 
                                     vshrq_n_u16(b, 3));
     const uint16x8_t fi = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, low), 6), vshlq_n_u16(vandq_u16(g, low), 3)),
                                     vandq_u16(b, low));
-    vst1q_u16(cell + 8 * half, ci);
-    vst1q_u16(fine + 8 * half, fi);
+    vst1q_u16(ix.cell + 8 * half, ci);
+    vst1q_u32(ix.fine + 8 * half, vmovl_u16(vget_low_u16(fi)));
+    vst1q_u32(ix.fine + 8 * half + 4, vmovl_u16(vget_high_u16(fi)));
   }
 }
 
@@ -275,28 +286,54 @@ inline void storeZeros(std::uint8_t* out) { vst1q_u8(out, vdupq_n_u8(0)); }
 #else
 // Scalar twin of the SIMD steps, one pixel at a time.
 struct Channels {
-  const std::uint8_t* in;
+  std::uint8_t c[3][kChunk];
 };
-inline Channels loadChannels(const std::uint8_t* in) { return Channels{in}; }
+inline Channels loadChannels(const std::uint8_t* in) {
+  Channels p;
+  for (int k = 0; k < kChunk; ++k)
+    for (int ch = 0; ch < 3; ++ch) p.c[ch][k] = in[3 * k + ch];
+  return p;
+}
+inline Channels loadYuyv(const std::uint8_t* in) {
+  Channels p;
+  for (int k = 0; k < kChunk; ++k) {
+    p.c[0][k] = in[2 * k];
+    p.c[1][k] = in[4 * (k / 2) + 1];
+    p.c[2][k] = in[4 * (k / 2) + 3];
+  }
+  return p;
+}
 
 inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
   std::uint32_t mask = 0;
   for (int k = 0; k < kChunk; ++k)
-    if (ClassTable::preTestPasses(t, p.in[3 * k], p.in[3 * k + 1], p.in[3 * k + 2])) mask |= 1u << k;
+    if (ClassTable::preTestPasses(t, p.c[0][k], p.c[1][k], p.c[2][k])) mask |= 1u << k;
   return mask;
 }
 
-inline void chunkIndices(const Channels& p, std::uint16_t* cell, std::uint16_t* fine) {
-  const std::uint8_t* in = p.in;
-  for (int k = 0; k < kChunk; ++k, in += 3) {
-    const std::uint32_t s = kCellFine.r[in[0]] + kCellFine.g[in[1]] + kCellFine.b[in[2]];
-    cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
-    fine[k] = static_cast<std::uint16_t>(s >> 16);
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
+  for (int k = 0; k < kChunk; ++k) {
+    const std::uint32_t s = kCellFine.r[p.c[0][k]] + kCellFine.g[p.c[1][k]] + kCellFine.b[p.c[2][k]];
+    ix.cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
+    ix.fine[k] = s >> 16;
   }
 }
 
 inline void storeZeros(std::uint8_t* out) { std::memset(out, 0, kChunk); }
 #endif
+
+// The labels of a chunk from its indices.
+inline void lookupChunk(ChunkIndices& ix, const std::uint32_t* cellBase, const std::uint8_t* blocks,
+                        std::uint8_t* out) {
+#if defined(__GNUC__)
+  // Speed only: keeps the indices in memory. Without it the compiler moves each of the 32
+  // numbers out of the vector registers with a lane extract; on x86 those compete with the
+  // byte interleaves for the shuffle unit and cost more time than one vector store and one
+  // scalar load per number.
+  __asm__ volatile("" : "+m"(ix));
+#endif
+  for (int k = 0; k < kChunk; ++k) out[k] = blocks[cellBase[ix.cell[k]] + ix.fine[k]];
+}
 
 }  // namespace
 
@@ -354,8 +391,7 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
   const PreTest pre = preTest_;
-  alignas(16) std::uint16_t cell[kChunk];
-  alignas(16) std::uint16_t fine[kChunk];
+  ChunkIndices ix;
   // Which chunks get the pre-test is a speed choice only: a chunk that is not tested, or
   // not rejected, is looked up, which is always exact. The test pays where whole chunks are
   // unlabelled (grey, dark or pale ground); where it keeps failing (saturated ground such as
@@ -380,8 +416,8 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
           skip = backoff;
         }
       }
-      chunkIndices(p, cell, fine);
-      for (int k = 0; k < kChunk; ++k) out[x + k] = blocks[cellBase[cell[k]] + fine[k]];
+      chunkIndices(p, ix);
+      lookupChunk(ix, cellBase, blocks, out + x);
     }
     for (; x < w; ++x, in += 3) out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
   }
@@ -392,19 +428,22 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
   if (yuyv.empty() || labels.empty() || yuyv.width != labels.width || yuyv.height != labels.height ||
       (yuyv.width & 1) != 0)
     return false;
-  const std::uint32_t* const cellBase = cellBase_;
-  const std::uint8_t* const blocks = blocks_.data();
+  const int w = yuyv.width;
+  const std::uint32_t* const cellBase = yuvCellBase_;
+  const std::uint8_t* const blocks = yuvBlocks_.data();
+  ChunkIndices ix;
   for (int y = 0; y < yuyv.height; ++y) {
     const std::uint8_t* in = yuyv.row(y);
     std::uint8_t* const out = labels.row(y);
-    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2), so its three terms are
-    // computed once; the clamp is in the tables (kYuv). Same result as labelYuv().
-    for (int x = 0; x < yuyv.width; x += 2, in += 4) {
-      const std::int32_t du = in[1] - 128, dv = in[3] - 128;
-      const std::int32_t cr = detail::kYuvVr * dv, cg = -detail::kYuvUg * du - detail::kYuvVg * dv;
-      const std::int32_t cb = detail::kYuvUb * du;
-      out[x] = lookupYuv(cellBase, blocks, kYuv.luma[in[0]], cr, cg, cb);
-      out[x + 1] = lookupYuv(cellBase, blocks, kYuv.luma[in[2]], cr, cg, cb);
+    // The YUV table is indexed like the RGB one, with (Y, U, V) in the place of (R, G, B).
+    int x = 0;
+    for (; x + kChunk <= w; x += kChunk, in += 2 * kChunk) {
+      chunkIndices(loadYuyv(in), ix);
+      lookupChunk(ix, cellBase, blocks, out + x);
+    }
+    for (; x < w; x += 2, in += 4) {
+      out[x] = lookup(cellBase, blocks, in[0], in[1], in[3]);
+      out[x + 1] = lookup(cellBase, blocks, in[2], in[1], in[3]);
     }
   }
   return true;

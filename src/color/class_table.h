@@ -26,10 +26,11 @@ namespace cuboid {
 /// is then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
 /// labelImage() forms the two indices of 16 pixels at a time with SIMD (SSE2 on x86-64, NEON
 /// on ARM, a scalar twin elsewhere), so a pixel costs its two table reads, one add and a store.
-/// labelYuyvImage() forms them from per-channel tables whose entries add up to
-/// (in-block index << 16) | cell index. A test checks both against labelRgb()/labelYuv() on
-/// every input. configure() builds the tables by evaluating all 2^24 colours (set-up only).
-/// YUYV pixels are converted with yuvToRgb (BT.601) and then looked up.
+/// labelYuyvImage() does the same over a second two-level table indexed by (Y, U, V), whose
+/// every entry is labelYuv() of its triple (BT.601 yuvToRgb, then the RGB table), so a YUYV
+/// pixel costs the same as an RGB one. A test checks both against labelRgb()/labelYuv() on
+/// every input. configure() builds the tables by evaluating all 2^24 colours and all 2^24
+/// YUV triples (set-up only).
 class ClassTable {
 public:
   static constexpr int kMaxBoxes = 64;
@@ -86,7 +87,11 @@ public:
   /// Fraction of cells that own a block (lie on a box boundary).
   double mixedCellFraction() const { return static_cast<double>(mixedCells_) / 32768.0; }
   /// Bytes of the lookup tables.
-  std::size_t tableBytes() const { return blocks_.size() + sizeof cellBase_; }
+  std::size_t tableBytes() const {
+    return blocks_.size() + sizeof cellBase_ + yuvBlocks_.size() + sizeof yuvCellBase_;
+  }
+  /// Fraction of cells of the (Y, U, V) table that own a block.
+  double yuvMixedCellFraction() const { return static_cast<double>(yuvMixedCells_) / 32768.0; }
 
 private:
   std::uint64_t hueBits_[180] = {};
@@ -95,9 +100,12 @@ private:
   std::uint8_t boxLabel_[kMaxBoxes] = {};
   std::uint32_t cellBase_[32768] = {};  ///< offset of each cell's block in blocks_ (block * 512)
   std::vector<std::uint8_t> blocks_ = std::vector<std::uint8_t>(512, 0);  ///< 512 labels a block
+  std::uint32_t yuvCellBase_[32768] = {};  ///< the same over (Y, U, V), for labelYuyvImage()
+  std::vector<std::uint8_t> yuvBlocks_ = std::vector<std::uint8_t>(512, 0);
   PreTest preTest_;
   int classCount_ = 0;
   int mixedCells_ = 0;
+  int yuvMixedCells_ = 0;
 
   void configurePreTest();
 };
