@@ -352,7 +352,7 @@ void ClassTable::configurePreTest() {
       const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
       const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
       vMin = v < vMin ? v : vMin;
-      if (v > 0 && (v - mn) * 256 / v < satK) satK = (v - mn) * 256 / v;
+      while ((v - mn) * 256 < satK * v) --satK;  // satK only decreases, to floor(256 d / v) at most
     }
   }
   preTest_ = PreTest{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK)};
