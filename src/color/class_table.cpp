@@ -149,11 +149,11 @@ inline std::uint8_t lookup(const std::uint32_t* cellBase, const std::uint8_t* bl
 // the pre-test off if any were rejected. The scalar twin preTestPasses() is the same test.
 constexpr int kChunk = 16;
 
-// The two indices of a chunk's pixels; fine[] is 32-bit so that the add can read it straight
-// from memory.
+// The two indices of a chunk's pixels. (The compiler keeps them in vector registers and
+// moves each out with a lane extract.)
 struct ChunkIndices {
   alignas(16) std::uint16_t cell[kChunk];
-  alignas(16) std::uint32_t fine[kChunk];
+  alignas(16) std::uint16_t fine[kChunk];
 };
 constexpr int kMaxBackoff = 16;  // chunks; measured against 4 and 8 on the synthetic sets
 
@@ -225,12 +225,8 @@ inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
   const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(p.r, bytes(4)), 2);
   _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell), _mm_unpacklo_epi8(cellLo, cellHi));
   _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
-  const __m128i zero = _mm_setzero_si128();
-  const __m128i fine0 = _mm_unpacklo_epi8(fineLo, fineHi), fine1 = _mm_unpackhi_epi8(fineLo, fineHi);
-  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine), _mm_unpacklo_epi16(fine0, zero));
-  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 4), _mm_unpackhi_epi16(fine0, zero));
-  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 8), _mm_unpacklo_epi16(fine1, zero));
-  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 12), _mm_unpackhi_epi16(fine1, zero));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine), _mm_unpacklo_epi8(fineLo, fineHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 8), _mm_unpackhi_epi8(fineLo, fineHi));
 }
 
 inline void storeZeros(std::uint8_t* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128()); }
@@ -277,8 +273,7 @@ inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
     const uint16x8_t fi = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, low), 6), vshlq_n_u16(vandq_u16(g, low), 3)),
                                     vandq_u16(b, low));
     vst1q_u16(ix.cell + 8 * half, ci);
-    vst1q_u32(ix.fine + 8 * half, vmovl_u16(vget_low_u16(fi)));
-    vst1q_u32(ix.fine + 8 * half + 4, vmovl_u16(vget_high_u16(fi)));
+    vst1q_u16(ix.fine + 8 * half, fi);
   }
 }
 
@@ -315,7 +310,7 @@ inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
   for (int k = 0; k < kChunk; ++k) {
     const std::uint32_t s = kCellFine.r[p.c[0][k]] + kCellFine.g[p.c[1][k]] + kCellFine.b[p.c[2][k]];
     ix.cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
-    ix.fine[k] = s >> 16;
+    ix.fine[k] = static_cast<std::uint16_t>(s >> 16);
   }
 }
 
@@ -323,15 +318,8 @@ inline void storeZeros(std::uint8_t* out) { std::memset(out, 0, kChunk); }
 #endif
 
 // The labels of a chunk from its indices.
-inline void lookupChunk(ChunkIndices& ix, const std::uint32_t* cellBase, const std::uint8_t* blocks,
+inline void lookupChunk(const ChunkIndices& ix, const std::uint32_t* cellBase, const std::uint8_t* blocks,
                         std::uint8_t* out) {
-#if defined(__GNUC__)
-  // Speed only: keeps the indices in memory. Without it the compiler moves each of the 32
-  // numbers out of the vector registers with a lane extract; on x86 those compete with the
-  // byte interleaves for the shuffle unit and cost more time than one vector store and one
-  // scalar load per number.
-  __asm__ volatile("" : "+m"(ix));
-#endif
   for (int k = 0; k < kChunk; ++k) out[k] = blocks[cellBase[ix.cell[k]] + ix.fine[k]];
 }
 
