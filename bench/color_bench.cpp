@@ -46,6 +46,7 @@ void BM_ColorStageRgb(benchmark::State& state) {
   }
   state.counters["candidates"] = static_cast<double>(candidates);
   state.counters["mixed_cells"] = stage.classTable().mixedCellFraction();
+  state.counters["yuv_mixed_cells"] = stage.classTable().yuvMixedCellFraction();
 }
 
 void BM_ColorStageYuyv(benchmark::State& state) {
@@ -123,6 +124,34 @@ void BM_ClassLabelYuyv(benchmark::State& state) {
   }
 }
 
+// Class labelling alone on the synthetic generator's frames (ground of grass, sand, gravel:
+// how often the labelImage pre-test can skip whole chunks depends on it).
+void BM_ClassLabelSynth(benchmark::State& state) {
+  const char* name = kSynthScenes[state.range(0)];
+  const synth::SceneSpec* spec = synth::findScene(name);
+  if (spec == nullptr) {
+    state.SkipWithError("scene not found");
+    return;
+  }
+  synth::SceneGenerator gen(*spec, 2020);
+  std::vector<Image<Rgb8>> frames;
+  Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    frames.emplace_back(kWidth, kHeight);
+    io::TruthFrame truth;
+    if (!gen.render(i, frames.back().view(), depth.view(), truth).isOk()) state.SkipWithError("render failed");
+  }
+  ClassTable table;
+  if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  Image<std::uint8_t> labels(kWidth, kHeight);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    table.labelImage(frames[i++ % frames.size()].view().asConst(), labels.view());
+    benchmark::DoNotOptimize(labels.row(0));
+  }
+  state.SetLabel(name);
+}
+
 // What the frame loop no longer pays: painting the 32-bit component map (on demand only).
 void BM_ComponentMapPaint(benchmark::State& state) {
   ClassTable table;
@@ -166,6 +195,7 @@ BENCHMARK(BM_ColorStageYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->Rep
 BENCHMARK(BM_ColorStageSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassLabelRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassLabelYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassLabelSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ComponentMapPaint)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Components)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassTableConfigure)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -148,6 +148,38 @@ TEST(ClassTablePreTest, ImagesOfAnyWidthAndStrideEqualPerPixelLookup) {
   }
 }
 
+TEST(ClassTableYuyv, ImagesOfAnyEvenWidthAndStrideEqualPerPixelLookup) {
+  // labelYuyvImage: 16 pixels a step plus a pair-wise tail; random Y, U, V.
+  for (const std::vector<BrickClass>& classes : oddConfigurations()) {
+    ClassTable t;
+    ASSERT_TRUE(t.configure(classes).isOk());
+    test::SplitMix64 rng(7);
+    for (int width : {2, 4, 14, 16, 18, 30, 32, 34, 100, 258, 640}) {
+      for (std::size_t pad : {std::size_t{0}, std::size_t{5}}) {
+        const int height = 7;
+        const std::size_t stride = 2 * static_cast<std::size_t>(width) + pad;
+        std::vector<std::uint8_t> buf(stride * height, 0x5A);
+        for (int y = 0; y < height; ++y)
+          for (int x = 0; x < 2 * width; ++x) buf[static_cast<std::size_t>(y) * stride + x] = static_cast<std::uint8_t>(rng.below(256));
+        const std::size_t labStride = static_cast<std::size_t>(width) + pad + 1;
+        std::vector<std::uint8_t> lab(labStride * height, 0xEE);
+        const ImageView<const std::uint8_t> in{width, height, stride, buf.data()};
+        ASSERT_TRUE(t.labelYuyvImage(in, ImageView<std::uint8_t>{width, height, labStride, lab.data()}));
+        for (int y = 0; y < height; ++y) {
+          const std::uint8_t* row = buf.data() + static_cast<std::size_t>(y) * stride;
+          for (int x = 0; x < width; ++x) {
+            const std::uint8_t* pair = row + 4 * (x / 2);
+            ASSERT_EQ(lab[static_cast<std::size_t>(y) * labStride + x], t.labelYuv(pair[(x & 1) * 2], pair[1], pair[3]))
+                << "w " << width << " pad " << pad << " at " << x << "," << y;
+          }
+          for (std::size_t x = static_cast<std::size_t>(width); x < labStride; ++x)
+            ASSERT_EQ(lab[static_cast<std::size_t>(y) * labStride + x], 0xEE) << "wrote past the row";
+        }
+      }
+    }
+  }
+}
+
 TEST(ClassTablePreTest, EveryColourThroughLabelImageForOddConfigurations) {
   // As ImageLabellingEqualsPerPixelLookupOnEveryColour (hsv_test), for the odd configurations.
   for (const std::vector<BrickClass>& classes : oddConfigurations()) {
