@@ -155,7 +155,7 @@ struct ChunkIndices {
   alignas(16) std::uint16_t cell[kChunk];
   alignas(16) std::uint16_t fine[kChunk];
 };
-constexpr int kMaxBackoff = 16;  // chunks; measured against 4 and 8 on the synthetic sets
+constexpr int kMaxBackoff = 16;  // chunks; chosen over 4 and 8 by callgrind on the synthetic sets
 
 #if defined(CUBOID_CLASS_TABLE_SSE2)
 struct Channels {

@@ -26,11 +26,14 @@ namespace cuboid {
 /// is then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
 /// labelImage() forms the two indices of 16 pixels at a time with SIMD (SSE2 on x86-64, NEON
 /// on ARM, a scalar twin elsewhere), so a pixel costs its two table reads, one add and a store.
+/// Before that, a conservative pre-test (PreTest: a value/saturation cone fitted to the
+/// labelled colours at configure and checked there on every one of them) writes 0 for chunks
+/// in which no pixel can be labelled (grey, dark or pale ground), without any table read.
 /// labelYuyvImage() does the same over a second two-level table indexed by (Y, U, V), whose
 /// every entry is labelYuv() of its triple (BT.601 yuvToRgb, then the RGB table), so a YUYV
-/// pixel costs the same as an RGB one. A test checks both against labelRgb()/labelYuv() on
-/// every input. configure() builds the tables by evaluating all 2^24 colours and all 2^24
-/// YUV triples (set-up only).
+/// pixel costs about what an RGB one does (no pre-test there; the table adds ~2 MiB). Tests
+/// check both against labelRgb()/labelYuv() on every input. configure() builds the tables by
+/// evaluating all 2^24 colours and all 2^24 YUV triples (set-up only, ~0.2 s).
 class ClassTable {
 public:
   static constexpr int kMaxBoxes = 64;
