@@ -4,7 +4,9 @@
 
 #include <cstring>
 
-#if defined(__SSE2__)
+// CUBOID_CLASS_TABLE_SCALAR forces the scalar twin (to test it on a SIMD machine).
+#if defined(CUBOID_CLASS_TABLE_SCALAR)
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #define CUBOID_CLASS_TABLE_SSE2 1
 #elif defined(__ARM_NEON)
