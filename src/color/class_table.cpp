@@ -4,7 +4,53 @@
 
 #include <cstring>
 
+// CUBOID_CLASS_TABLE_SCALAR forces the scalar twin (to test it on a SIMD machine).
+#if defined(CUBOID_CLASS_TABLE_SCALAR)
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#define CUBOID_CLASS_TABLE_SSE2 1
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#define CUBOID_CLASS_TABLE_NEON 1
+#endif
+
 namespace cuboid {
+
+namespace {
+
+std::size_t uniformBlocks(std::size_t classes) { return classes + 1; }
+
+// A two-level table over three 8-bit channels (a, b, c): cell (a >> 3) << 10 | (b >> 3) << 5 |
+// (c >> 3) holds the offset of its 512-byte block, entry (a & 7) << 6 | (b & 7) << 3 | (c & 7)
+// of which is labelOf(a, b, c). Blocks 0..uniform-1 hold one label each and are shared by
+// the cells whose 512 labels agree; every other cell gets its own block. An offset is
+// block * 512, at most (32768 + 255) * 512, well inside 32 bits, so a look-up adds the
+// in-block index without a shift. Returns the number of cells with their own block.
+template <typename LabelOf>
+int buildTwoLevel(std::size_t uniform, std::uint32_t* cellBase, std::vector<std::uint8_t>& blocks, LabelOf labelOf) {
+  blocks.assign(uniform * 512, 0);
+  for (std::size_t k = 0; k < uniform; ++k) std::memset(blocks.data() + k * 512, static_cast<int>(k), 512);
+  int mixed = 0;
+  std::uint8_t cell[512];
+  for (int i = 0; i < 32768; ++i) {
+    const int a0 = (i >> 10) << 3, b0 = ((i >> 5) & 31) << 3, c0 = (i & 31) << 3;
+    bool same = true;
+    for (int f = 0; f < 512; ++f) {
+      cell[f] = labelOf(a0 + (f >> 6), b0 + ((f >> 3) & 7), c0 + (f & 7));
+      same = same && cell[f] == cell[0];
+    }
+    if (same) {
+      cellBase[i] = std::uint32_t{cell[0]} << 9;
+      continue;
+    }
+    cellBase[i] = static_cast<std::uint32_t>(blocks.size());
+    blocks.insert(blocks.end(), cell, cell + 512);
+    ++mixed;
+  }
+  return mixed;
+}
+
+}  // namespace
 
 Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   if (classes.empty()) return Status::error(Errc::InvalidArgument, "classes: at least one brick class is needed");
@@ -44,32 +90,17 @@ Status ClassTable::configure(const std::vector<BrickClass>& classes) {
   }
   classCount_ = static_cast<int>(classes.size());
 
-  // Step 2: the two-level table. Blocks 0..classes hold one label each (uniform cells);
-  // every cell whose 512 colours disagree gets its own block. Block indices are 16-bit, and
-  // 32768 cells + 255 uniform blocks fit.
-  const std::size_t uniformBlocks = classes.size() + 1;
-  blocks_.assign(uniformBlocks * 512, 0);
-  for (std::size_t k = 0; k < uniformBlocks; ++k)
-    std::memset(blocks_.data() + k * 512, static_cast<int>(k), 512);
-  mixedCells_ = 0;
-  std::uint8_t cell[512];
-  for (int i = 0; i < 32768; ++i) {
-    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
-    bool uniform = true;
-    for (int f = 0; f < 512; ++f) {
-      cell[f] = classifyRgb(r0 + (f >> 6), g0 + ((f >> 3) & 7), b0 + (f & 7));
-      uniform = uniform && cell[f] == cell[0];
-    }
-    if (uniform) {
-      cellBlock_[i] = cell[0];
-      continue;
-    }
-    cellBlock_[i] = static_cast<std::uint16_t>(blocks_.size() / 512);
-    blocks_.insert(blocks_.end(), cell, cell + 512);
-    ++mixedCells_;
-  }
+  // Step 2: the two-level table over RGB, every entry classifyRgb() of its colour.
+  mixedCells_ = buildTwoLevel(uniformBlocks(classes.size()), cellBase_, blocks_,
+                              [this](int r, int g, int b) { return classifyRgb(r, g, b); });
+  // Step 2b: the same over (Y, U, V) for labelYuyvImage(), every entry labelYuv() of its
+  // triple (BT.601 conversion, then the RGB table), so a YUYV pixel is one look-up as well.
+  yuvMixedCells_ = buildTwoLevel(uniformBlocks(classes.size()), yuvCellBase_, yuvBlocks_,
+                                 [this](int y, int u, int v) { return labelYuv(y, u, v); });
+  configurePreTest();
   return Status::ok();
 }
+
 
 namespace {
 
@@ -94,81 +125,291 @@ constexpr CellFineTables makeCellFineTables() {
 
 constexpr CellFineTables kCellFine = makeCellFineTables();
 
-// YUYV: yuvToRgb's clamp to 0..255 folded into the per-channel tables. A channel's
-// fixed-point value t (before clamping) is shifted up by kClampBias << 16 so that it is
-// never negative; then (t >> 16) - kClampBias is floor(t / 65536), and clamping that to
-// 0..255 is exactly yuvToRgb's "clamp t to [0, 255 << 16], then >> 16". The tables hold
-// kCellFine's entry of the clamped value, so a YUV pixel costs three adds, three shifts
-// and three small-table reads instead of a multiply and six compares.
-constexpr int kClampBias = 512;
-constexpr int kLumaMin = detail::kYuvLuma * (0 - 16) + detail::kYuvRound + (kClampBias << 16);
-constexpr int kLumaMax = detail::kYuvLuma * (255 - 16) + detail::kYuvRound + (kClampBias << 16);
-constexpr int kClampEntries = ((kLumaMax + detail::kYuvUb * 127) >> 16) + 1;
-// The extremes of each channel's biased value stay positive and inside 32 bits and the tables.
-static_assert(kLumaMin - detail::kYuvUb * 128 > 0, "bias too small: U->B term can go negative");
-static_assert(kLumaMin - detail::kYuvVr * 128 > 0, "bias too small: V->R term can go negative");
-static_assert(kLumaMin - detail::kYuvUg * 127 - detail::kYuvVg * 127 > 0, "bias too small: G terms");
-static_assert(kLumaMax + detail::kYuvUb * 127 < (1 << 30), "overflow");
-static_assert(kLumaMax + detail::kYuvVr * 127 < (kClampEntries << 16), "R beyond the table");
-static_assert(kLumaMax + detail::kYuvUg * 128 + detail::kYuvVg * 128 < (kClampEntries << 16), "G beyond the table");
-
-struct YuvTables {
-  std::int32_t luma[256];  ///< biased luma term of every Y
-  std::uint32_t r[kClampEntries], g[kClampEntries], b[kClampEntries];
-};
-
-constexpr YuvTables makeYuvTables() {
-  YuvTables t{};
-  for (int y = 0; y < 256; ++y) t.luma[y] = detail::kYuvLuma * (y - 16) + detail::kYuvRound + (kClampBias << 16);
-  for (int k = 0; k < kClampEntries; ++k) {
-    const int c = k - kClampBias < 0 ? 0 : (k - kClampBias > 255 ? 255 : k - kClampBias);
-    t.r[k] = kCellFine.r[c];
-    t.g[k] = kCellFine.g[c];
-    t.b[k] = kCellFine.b[c];
-  }
-  return t;
-}
-
-constexpr YuvTables kYuv = makeYuvTables();
-
 // The label of one colour from the split index; equals ClassTable::labelRgb() (same cell,
 // same in-block index). Table pointers are passed in as locals so that the byte stores of the
 // caller, which may alias anything, do not force the compiler to reload them every pixel.
-inline std::uint8_t lookupSum(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t s) {
-  return blocks[(static_cast<std::size_t>(cellBlock[s & 0x7FFFu]) << 9) | (s >> 16)];
+inline std::uint8_t lookupSum(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::uint32_t s) {
+  return blocks[cellBase[s & 0x7FFFu] + (s >> 16)];
 }
-inline std::uint8_t lookup(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::uint32_t r,
+inline std::uint8_t lookup(const std::uint32_t* cellBase, const std::uint8_t* blocks, std::uint32_t r,
                            std::uint32_t g, std::uint32_t b) {
-  return lookupSum(cellBlock, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
+  return lookupSum(cellBase, blocks, kCellFine.r[r] + kCellFine.g[g] + kCellFine.b[b]);
 }
-// One YUV pixel: biased luma term c plus the pair's chroma terms (see kYuv).
-inline std::uint8_t lookupYuv(const std::uint16_t* cellBlock, const std::uint8_t* blocks, std::int32_t c,
-                              std::int32_t cr, std::int32_t cg, std::int32_t cb) {
-  return lookupSum(cellBlock, blocks, kYuv.r[(c + cr) >> 16] + kYuv.g[(c + cg) >> 16] + kYuv.b[(c + cb) >> 16]);
+// labelImage() works on chunks of 16 pixels (48 bytes of RGB), in four steps per chunk:
+//  1. loadChannels(): the 16 pixels' red, green and blue bytes in three vectors;
+//  2. if the pre-test is on, maybeMask(): one bit per pixel that MAY be labelled. It is the
+//     test "v >= vMin and d >= (v * satK) >> 8" on the pixel's max channel v and range
+//     d = max - min, a value cone around the grey axis. A chunk whose mask is 0 is written
+//     as 16 zeros; which chunks are tested is only a speed matter (see labelImage);
+//  3. chunkIndices(): each pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in
+//     cell[] and its in-block index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the two
+//     numbers labelRgb() forms;
+//  4. lookupChunk(): per pixel what remains is cellBase[cell] + fine, one byte read and one
+//     byte store.
+// The pre-test never rejects a labelled colour: configure() derives vMin and satK from the
+// labelled colours themselves and then runs maybeMask() on every labelled colour, turning
+// the pre-test off if any were rejected. The scalar twin preTestPasses() is the same test.
+constexpr int kChunk = 16;
+
+// The two indices of a chunk's pixels. (The compiler keeps them in vector registers and
+// moves each out with a lane extract.)
+struct ChunkIndices {
+  alignas(16) std::uint16_t cell[kChunk];
+  alignas(16) std::uint16_t fine[kChunk];
+};
+constexpr int kMaxBackoff = 16;  // chunks; chosen over 4 and 8 by callgrind on the synthetic sets
+
+#if defined(CUBOID_CLASS_TABLE_SSE2)
+struct Channels {
+  __m128i r, g, b;
+};
+
+// SSE2 has no byte shuffle, so the three channels are separated with byte interleaves: one
+// round maps the byte at position n (0..46) of the 48-byte chunk to position 2n mod 47
+// (position 47 stays). After four rounds byte 3k + c (pixel k, channel c) sits at
+// 16 * (3k + c) mod 47 = 16c + k, because 16 * 3 = 48 = 1 (mod 47): vector c holds
+// channel c of pixels 0..15 in order.
+inline Channels loadChannels(const std::uint8_t* in) {
+  __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
+  __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
+  __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 32));
+  for (int round = 0; round < 4; ++round) {
+    const __m128i a2 = _mm_unpacklo_epi8(a, _mm_unpackhi_epi64(b, b));
+    const __m128i b2 = _mm_unpacklo_epi8(_mm_unpackhi_epi64(a, a), c);
+    const __m128i c2 = _mm_unpacklo_epi8(b, _mm_unpackhi_epi64(c, c));
+    a = a2;
+    b = b2;
+    c = c2;
+  }
+  return Channels{a, b, c};
+}
+
+inline __m128i bytes(int v) { return _mm_set1_epi8(static_cast<char>(v)); }
+
+// 16 YUYV pixels (32 bytes, Y0 U Y1 V per pair): Y from the even bytes, U and V (bytes 1 and
+// 3 of each pair) each repeated for both pixels of the pair.
+inline Channels loadYuyv(const std::uint8_t* in) {
+  const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
+  const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
+  const __m128i lowBytes = _mm_set1_epi16(0x00FF);
+  const __m128i y = _mm_packus_epi16(_mm_and_si128(a, lowBytes), _mm_and_si128(b, lowBytes));
+  const __m128i uv = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));  // U V U V ...
+  const __m128i u = _mm_and_si128(uv, lowBytes), v = _mm_srli_epi16(uv, 8);
+  return Channels{y, _mm_or_si128(u, _mm_slli_epi16(u, 8)), _mm_or_si128(v, _mm_slli_epi16(v, 8))};
+}
+
+// (v * satK) >> 8 per byte: the even bytes and the odd bytes (shifted up 8) each as 16-bit
+// lanes through the unsigned high-half multiply; the products stay below 2^16.
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  const __m128i v = _mm_max_epu8(_mm_max_epu8(p.r, p.g), p.b);
+  const __m128i d = _mm_sub_epi8(v, _mm_min_epu8(_mm_min_epu8(p.r, p.g), p.b));
+  const __m128i evens = _mm_mulhi_epu16(_mm_and_si128(v, _mm_set1_epi16(0x00FF)), _mm_set1_epi16(static_cast<short>(t.satK << 8)));
+  const __m128i odds = _mm_mulhi_epu16(_mm_andnot_si128(_mm_set1_epi16(0x00FF), v), _mm_set1_epi16(static_cast<short>(t.satK)));
+  const __m128i need = _mm_or_si128(evens, _mm_slli_epi16(odds, 8));
+  // Unsigned "a < b" is "b -sat a != 0"; a pixel may be labelled when neither fails.
+  const __m128i fail = _mm_or_si128(_mm_subs_epu8(bytes(t.vMin), v), _mm_subs_epu8(need, d));
+  return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(fail, _mm_setzero_si128())));
+}
+
+// The indices are built byte-wise, low and high byte of each 16-bit index apart, and joined
+// by one interleave per half. SSE2 shifts 16-bit lanes only; every shift below is either
+// applied to bytes masked so that no bit crosses into the neighbouring byte, or masked after.
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
+  // cell = hi << 8 | lo with lo = (g5 & 7) << 5 | b5 and hi = r5 << 2 | g5 >> 3.
+  const __m128i cellLo = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(p.g, bytes(0x38)), 2),
+                                      _mm_and_si128(_mm_srli_epi16(p.b, 3), bytes(0x1F)));
+  const __m128i cellHi = _mm_or_si128(_mm_srli_epi16(_mm_and_si128(p.r, bytes(0xF8)), 1),
+                                      _mm_and_si128(_mm_srli_epi16(p.g, 6), bytes(0x03)));
+  // fine = hi << 8 | lo with lo = (r & 3) << 6 | (g & 7) << 3 | (b & 7) and hi = (r & 4) >> 2.
+  const __m128i fineLo = _mm_or_si128(_mm_or_si128(_mm_slli_epi16(_mm_and_si128(p.r, bytes(3)), 6),
+                                                   _mm_slli_epi16(_mm_and_si128(p.g, bytes(7)), 3)),
+                                      _mm_and_si128(p.b, bytes(7)));
+  const __m128i fineHi = _mm_srli_epi16(_mm_and_si128(p.r, bytes(4)), 2);
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell), _mm_unpacklo_epi8(cellLo, cellHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.cell + 8), _mm_unpackhi_epi8(cellLo, cellHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine), _mm_unpacklo_epi8(fineLo, fineHi));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix.fine + 8), _mm_unpackhi_epi8(fineLo, fineHi));
+}
+
+inline void storeZeros(std::uint8_t* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128()); }
+#elif defined(CUBOID_CLASS_TABLE_NEON)
+// NEON loads the 16 pixels already split into channels.
+using Channels = uint8x16x3_t;
+inline Channels loadChannels(const std::uint8_t* in) { return vld3q_u8(in); }
+// 16 YUYV pixels: vld4 splits even Y, U, odd Y, V; the zips put Y in pixel order and repeat
+// U and V for both pixels of a pair.
+inline Channels loadYuyv(const std::uint8_t* in) {
+  const uint8x8x4_t q = vld4_u8(in);
+  const uint8x8x2_t y = vzip_u8(q.val[0], q.val[2]), u = vzip_u8(q.val[1], q.val[1]), v = vzip_u8(q.val[3], q.val[3]);
+  Channels p;
+  p.val[0] = vcombine_u8(y.val[0], y.val[1]);
+  p.val[1] = vcombine_u8(u.val[0], u.val[1]);
+  p.val[2] = vcombine_u8(v.val[0], v.val[1]);
+  return p;
+}
+
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  const uint8x16_t v = vmaxq_u8(vmaxq_u8(p.val[0], p.val[1]), p.val[2]);
+  const uint8x16_t d = vsubq_u8(v, vminq_u8(vminq_u8(p.val[0], p.val[1]), p.val[2]));
+  const uint8x8_t k = vdup_n_u8(t.satK);
+  const uint8x16_t need = vcombine_u8(vshrn_n_u16(vmull_u8(vget_low_u8(v), k), 8),
+                                      vshrn_n_u16(vmull_u8(vget_high_u8(v), k), 8));
+  const uint8x16_t ok = vandq_u8(vcgeq_u8(v, vdupq_n_u8(t.vMin)), vcgeq_u8(d, need));
+  // One bit per pixel: lane k keeps bit k % 8 of its half, the halves are summed pairwise.
+  static const std::uint8_t kBits[16] = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
+  const uint8x16_t bits = vandq_u8(ok, vld1q_u8(kBits));
+  uint8x8_t sum = vpadd_u8(vget_low_u8(bits), vget_high_u8(bits));
+  sum = vpadd_u8(sum, sum);
+  sum = vpadd_u8(sum, sum);
+  return static_cast<std::uint32_t>(vget_lane_u8(sum, 0)) | (static_cast<std::uint32_t>(vget_lane_u8(sum, 1)) << 8);
+}
+
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
+  const uint16x8_t top = vdupq_n_u16(0xF8), low = vdupq_n_u16(7);
+  for (int half = 0; half < 2; ++half) {
+    const uint16x8_t r = vmovl_u8(half == 0 ? vget_low_u8(p.val[0]) : vget_high_u8(p.val[0]));
+    const uint16x8_t g = vmovl_u8(half == 0 ? vget_low_u8(p.val[1]) : vget_high_u8(p.val[1]));
+    const uint16x8_t b = vmovl_u8(half == 0 ? vget_low_u8(p.val[2]) : vget_high_u8(p.val[2]));
+    const uint16x8_t ci = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, top), 7), vshlq_n_u16(vandq_u16(g, top), 2)),
+                                    vshrq_n_u16(b, 3));
+    const uint16x8_t fi = vorrq_u16(vorrq_u16(vshlq_n_u16(vandq_u16(r, low), 6), vshlq_n_u16(vandq_u16(g, low), 3)),
+                                    vandq_u16(b, low));
+    vst1q_u16(ix.cell + 8 * half, ci);
+    vst1q_u16(ix.fine + 8 * half, fi);
+  }
+}
+
+inline void storeZeros(std::uint8_t* out) { vst1q_u8(out, vdupq_n_u8(0)); }
+#else
+// Scalar twin of the SIMD steps, one pixel at a time.
+struct Channels {
+  std::uint8_t c[3][kChunk];
+};
+inline Channels loadChannels(const std::uint8_t* in) {
+  Channels p;
+  for (int k = 0; k < kChunk; ++k)
+    for (int ch = 0; ch < 3; ++ch) p.c[ch][k] = in[3 * k + ch];
+  return p;
+}
+inline Channels loadYuyv(const std::uint8_t* in) {
+  Channels p;
+  for (int k = 0; k < kChunk; ++k) {
+    p.c[0][k] = in[2 * k];
+    p.c[1][k] = in[4 * (k / 2) + 1];
+    p.c[2][k] = in[4 * (k / 2) + 3];
+  }
+  return p;
+}
+
+inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+  std::uint32_t mask = 0;
+  for (int k = 0; k < kChunk; ++k)
+    if (ClassTable::preTestPasses(t, p.c[0][k], p.c[1][k], p.c[2][k])) mask |= 1u << k;
+  return mask;
+}
+
+inline void chunkIndices(const Channels& p, ChunkIndices& ix) {
+  for (int k = 0; k < kChunk; ++k) {
+    const std::uint32_t s = kCellFine.r[p.c[0][k]] + kCellFine.g[p.c[1][k]] + kCellFine.b[p.c[2][k]];
+    ix.cell[k] = static_cast<std::uint16_t>(s & 0x7FFFu);
+    ix.fine[k] = static_cast<std::uint16_t>(s >> 16);
+  }
+}
+
+inline void storeZeros(std::uint8_t* out) { std::memset(out, 0, kChunk); }
+#endif
+
+// The labels of a chunk from its indices.
+inline void lookupChunk(const ChunkIndices& ix, const std::uint32_t* cellBase, const std::uint8_t* blocks,
+                        std::uint8_t* out) {
+  for (int k = 0; k < kChunk; ++k) out[k] = blocks[cellBase[ix.cell[k]] + ix.fine[k]];
 }
 
 }  // namespace
 
+void ClassTable::configurePreTest() {
+  // Step 3: the pre-test's parameters from the labelled colours: vMin is their smallest max
+  // channel and satK the largest k with d >= v * k / 256 for all of them, so by construction
+  // each passes "v >= vMin and d >= (v * satK) >> 8". Only cells with a labelled colour are
+  // visited (a cell whose offset is 0 is uniformly unlabelled).
+  int vMin = 255, satK = 255;
+  for (int i = 0; i < 32768; ++i) {
+    if (cellBase_[i] == 0) continue;
+    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+    for (int f = 0; f < 512; ++f) {
+      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
+      const int r = r0 + (f >> 6), g = g0 + ((f >> 3) & 7), b = b0 + (f & 7);
+      const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+      const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+      vMin = v < vMin ? v : vMin;
+      while ((v - mn) * 256 < satK * v) --satK;  // satK only decreases, to floor(256 d / v) at most
+    }
+  }
+  preTest_ = PreTest{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK)};
+  // Step 4: the SIMD test itself (maybeMask, the code labelImage runs) on every labelled
+  // colour, 16 at a time; one rejected colour turns the pre-test off.
+  std::uint8_t chunk[3 * kChunk];
+  int n = 0;
+  bool ok = true;
+  const auto flush = [&]() {
+    for (int k = n; k < kChunk; ++k) std::memcpy(chunk + 3 * k, chunk, 3);  // pad with a labelled colour
+    ok = ok && maybeMask(loadChannels(chunk), preTest_) == (1u << kChunk) - 1;
+    n = 0;
+  };
+  for (int i = 0; i < 32768 && ok; ++i) {
+    if (cellBase_[i] == 0) continue;
+    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+    for (int f = 0; f < 512; ++f) {
+      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
+      chunk[3 * n] = static_cast<std::uint8_t>(r0 + (f >> 6));
+      chunk[3 * n + 1] = static_cast<std::uint8_t>(g0 + ((f >> 3) & 7));
+      chunk[3 * n + 2] = static_cast<std::uint8_t>(b0 + (f & 7));
+      if (++n == kChunk) flush();
+    }
+  }
+  if (n > 0) flush();
+  preTest_.enabled = ok;
+}
+
+std::uint32_t ClassTable::preTestMask16(const std::uint8_t* rgb48) const {
+  return maybeMask(loadChannels(rgb48), preTest_);
+}
+
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
   if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
   const int w = rgb.width;
-  const std::uint16_t* const cellBlock = cellBlock_;
+  const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
+  const PreTest pre = preTest_;
+  ChunkIndices ix;
+  // Which chunks get the pre-test is a speed choice only: a chunk that is not tested, or
+  // not rejected, is looked up, which is always exact. The test pays where whole chunks are
+  // unlabelled (grey, dark or pale ground); where it keeps failing (saturated ground such as
+  // grass or sand) it is skipped for the next 1, 2, 4, ... kMaxBackoff chunks after each
+  // failure, and tested on every chunk again after a rejection.
+  int skip = 0, backoff = 0;
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
     std::uint8_t* const out = labels.row(y);
-    // Four independent pixels an iteration: three small-table reads and two dependent
-    // table reads each, no branch on the colours. Results go out as one 4-byte store.
     int x = 0;
-    for (; x + 4 <= w; x += 4, in += 12) {
-      std::uint8_t l[4];
-      l[0] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
-      l[1] = lookup(cellBlock, blocks, in[3], in[4], in[5]);
-      l[2] = lookup(cellBlock, blocks, in[6], in[7], in[8]);
-      l[3] = lookup(cellBlock, blocks, in[9], in[10], in[11]);
-      std::memcpy(out + x, l, 4);
+    for (; x + kChunk <= w; x += kChunk, in += 3 * kChunk) {
+      const Channels p = loadChannels(in);
+      if (pre.enabled) {
+        if (skip > 0) {
+          --skip;
+        } else if (maybeMask(p, pre) == 0) {
+          backoff = 0;
+          storeZeros(out + x);
+          continue;
+        } else {
+          backoff = backoff == 0 ? 1 : (backoff < kMaxBackoff ? 2 * backoff : kMaxBackoff);
+          skip = backoff;
+        }
+      }
+      chunkIndices(p, ix);
+      lookupChunk(ix, cellBase, blocks, out + x);
     }
-    for (; x < w; ++x, in += 3) out[x] = lookup(cellBlock, blocks, in[0], in[1], in[2]);
+    for (; x < w; ++x, in += 3) out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
   }
 }
 
@@ -177,19 +418,22 @@ bool ClassTable::labelYuyvImage(const ImageView<const std::uint8_t>& yuyv,
   if (yuyv.empty() || labels.empty() || yuyv.width != labels.width || yuyv.height != labels.height ||
       (yuyv.width & 1) != 0)
     return false;
-  const std::uint16_t* const cellBlock = cellBlock_;
-  const std::uint8_t* const blocks = blocks_.data();
+  const int w = yuyv.width;
+  const std::uint32_t* const cellBase = yuvCellBase_;
+  const std::uint8_t* const blocks = yuvBlocks_.data();
+  ChunkIndices ix;
   for (int y = 0; y < yuyv.height; ++y) {
     const std::uint8_t* in = yuyv.row(y);
     std::uint8_t* const out = labels.row(y);
-    // Y0 U Y1 V: two pixels share the chroma pair (YUV 4:2:2), so its three terms are
-    // computed once; the clamp is in the tables (kYuv). Same result as labelYuv().
-    for (int x = 0; x < yuyv.width; x += 2, in += 4) {
-      const std::int32_t du = in[1] - 128, dv = in[3] - 128;
-      const std::int32_t cr = detail::kYuvVr * dv, cg = -detail::kYuvUg * du - detail::kYuvVg * dv;
-      const std::int32_t cb = detail::kYuvUb * du;
-      out[x] = lookupYuv(cellBlock, blocks, kYuv.luma[in[0]], cr, cg, cb);
-      out[x + 1] = lookupYuv(cellBlock, blocks, kYuv.luma[in[2]], cr, cg, cb);
+    // The YUV table is indexed like the RGB one, with (Y, U, V) in the place of (R, G, B).
+    int x = 0;
+    for (; x + kChunk <= w; x += kChunk, in += 2 * kChunk) {
+      chunkIndices(loadYuyv(in), ix);
+      lookupChunk(ix, cellBase, blocks, out + x);
+    }
+    for (; x < w; x += 2, in += 4) {
+      out[x] = lookup(cellBase, blocks, in[0], in[1], in[3]);
+      out[x + 1] = lookup(cellBase, blocks, in[2], in[1], in[3]);
     }
   }
   return true;
