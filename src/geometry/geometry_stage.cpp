@@ -772,7 +772,14 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       return;
     }
   }
-  if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoise)) {
+  // Above the level the allowance is smaller while the noise band is narrower than a brick:
+  // there a top's median is, if anything, low (the band reaches further below the level
+  // than above it), and a quarter sigma above would pass the 0.25 m cube as a 0.2 m brick
+  // at 3-4.5 m. Farther out side faces and noise make the median a weaker measure, and the
+  // quarter sigma stays.
+  const float upBias = params_.noiseSigmas * sigma < dims.heightM ? 0.1f : 0.25f;
+  const float medNoiseUp = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + upBias * sigma;
+  if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoiseUp)) {
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
     return;

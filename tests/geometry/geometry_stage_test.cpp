@@ -203,6 +203,35 @@ TEST(GeometryStage, RejectsBoxesOfWrongSize) {
   }
 }
 
+// The 0.25 m cube of the brief's distractors is within every size tolerance of the red
+// brick (0.3 x 0.2 x 0.2) at 3.5-4.5 m; only its top, 5 cm above a brick's, tells it apart.
+// The median of a top is biased low, if anything (the band is longer below), so above the
+// level only the median's own noise is allowed there, not the quarter sigma kept below it.
+// The red bricks of the same views are all still confirmed.
+TEST(GeometryStage, RejectsTheQuarterMetreCubeAtMidRange) {
+  int cubes = 0, bricks = 0, views = 0;
+  for (int k = 0; k < 8; ++k) {
+    const float height = 2.4f + 0.2f * static_cast<float>(k % 4), pitch = 0.8f + 0.1f * static_cast<float>(k / 4);
+    SynthBox cube;
+    cube.lengthM = cube.widthM = cube.heightM = 0.25f;
+    cube.yawRad = -0.9f + 0.35f * static_cast<float>(k);
+    SynthScene withCube = sceneWithBrick(height, pitch, cube);
+    withCube.seed = static_cast<std::uint64_t>(900 + k);
+    SynthBox red;
+    red.yawRad = cube.yawRad;
+    SynthScene withBrick = sceneWithBrick(height, pitch, red);
+    withBrick.seed = withCube.seed;
+    if (!fullyInColour(withCube, 0) || !fullyInColour(withBrick, 0)) continue;
+    ++views;
+    cubes += runScene(withCube, 0, 0, true).outcome == RoiOutcome::Confirmed;
+    bricks += runScene(withBrick, 0, 0, true).outcome == RoiOutcome::Confirmed;
+  }
+  EXPECT_GE(views, 6);
+  // Measured: 1 of 8 (5 of 8 with the quarter sigma above the level as well).
+  EXPECT_LE(cubes, 1) << "of " << views;
+  EXPECT_EQ(bricks, views);
+}
+
 TEST(GeometryStage, ConfirmsBrickOnBrick) {
   SynthScene scene;
   scene.cameraHeightM = 1.8f;
