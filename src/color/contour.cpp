@@ -140,20 +140,32 @@ int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span
     const double len2 = static_cast<double>(ex * ex + ey * ey);
     double worst = -1;
     std::size_t at = i;
-    for (std::size_t k = i + 1; k < j; ++k) {
-      const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
-      // Squared distance to the line a-b, or to the point a when a == b (out-and-back spurs).
-      double d2;
-      if (len2 == 0) {
-        d2 = static_cast<double>(px * px + py * py);
-      } else {
-        const double c = static_cast<double>(ex * py - ey * px);
-        d2 = c * c / len2;
+    if (len2 == 0) {
+      // a == b (an out-and-back spur): the squared distance to the point a.
+      for (std::size_t k = i + 1; k < j; ++k) {
+        const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
+        const auto d2 = static_cast<double>(px * px + py * py);
+        if (d2 > worst) {
+          worst = d2;
+          at = k;
+        }
       }
-      if (d2 > worst) {
-        worst = d2;
-        at = k;
+    } else {
+      // The squared distance to the line a-b is c^2 / len2 with c the cross product; len2 is
+      // the chain's constant, so the farthest point is the one with the largest c^2, found
+      // in exact integers without a division a point. It is the same point as comparing the
+      // quotients: c^2 < 2^46 for image coordinates, so distinct c^2 stay distinct after the
+      // (correctly rounded) division, and ties keep the first point either way.
+      std::int64_t worstC2 = -1;
+      for (std::size_t k = i + 1; k < j; ++k) {
+        const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
+        const std::int64_t c = ex * py - ey * px;
+        if (c * c > worstC2) {
+          worstC2 = c * c;
+          at = k;
+        }
       }
+      worst = static_cast<double>(worstC2) / len2;
     }
     if (worst > eps2) {
       keep[at] = 1;
