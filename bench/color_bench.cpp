@@ -69,21 +69,31 @@ void BM_ColorStageYuyv(benchmark::State& state) {
 // The synthetic generator's scenes (src/synth): 8 rendered frames per scene.
 const char* const kSynthScenes[] = {"easy", "medium", "hard", "distractors", "far"};
 
-void BM_ColorStageSynth(benchmark::State& state) {
-  const char* name = kSynthScenes[state.range(0)];
+// Renders 8 colour frames of one of the generator's scenes (seed 2020); false, with the
+// benchmark marked as skipped, when the scene is unknown or a frame does not render.
+bool renderSynthFrames(benchmark::State& state, const char* name, std::vector<Image<Rgb8>>& frames) {
   const synth::SceneSpec* spec = synth::findScene(name);
   if (spec == nullptr) {
     state.SkipWithError("scene not found");
-    return;
+    return false;
   }
   synth::SceneGenerator gen(*spec, 2020);
-  std::vector<Image<Rgb8>> frames;
   Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
   for (std::uint32_t i = 0; i < 8; ++i) {
     frames.emplace_back(kWidth, kHeight);
     io::TruthFrame truth;
-    if (!gen.render(i, frames.back().view(), depth.view(), truth).isOk()) state.SkipWithError("render failed");
+    if (!gen.render(i, frames.back().view(), depth.view(), truth).isOk()) {
+      state.SkipWithError("render failed");
+      return false;
+    }
   }
+  return true;
+}
+
+void BM_ColorStageSynth(benchmark::State& state) {
+  const char* name = kSynthScenes[state.range(0)];
+  std::vector<Image<Rgb8>> frames;
+  if (!renderSynthFrames(state, name, frames)) return;
   ColorStage stage;
   if (!stage.configure(Config::defaults(), kWidth, kHeight).isOk()) state.SkipWithError("configure failed");
   std::size_t i = 0, candidates = 0;
@@ -128,19 +138,8 @@ void BM_ClassLabelYuyv(benchmark::State& state) {
 // how often the labelImage pre-test can skip whole chunks depends on it).
 void BM_ClassLabelSynth(benchmark::State& state) {
   const char* name = kSynthScenes[state.range(0)];
-  const synth::SceneSpec* spec = synth::findScene(name);
-  if (spec == nullptr) {
-    state.SkipWithError("scene not found");
-    return;
-  }
-  synth::SceneGenerator gen(*spec, 2020);
   std::vector<Image<Rgb8>> frames;
-  Image<std::uint16_t> depth(synth::kDepthWidth, synth::kDepthHeight);
-  for (std::uint32_t i = 0; i < 8; ++i) {
-    frames.emplace_back(kWidth, kHeight);
-    io::TruthFrame truth;
-    if (!gen.render(i, frames.back().view(), depth.view(), truth).isOk()) state.SkipWithError("render failed");
-  }
+  if (!renderSynthFrames(state, name, frames)) return;
   ClassTable table;
   if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
   Image<std::uint8_t> labels(kWidth, kHeight);

@@ -185,17 +185,7 @@ TEST(ClassTablePreTest, EveryColourThroughLabelImageForOddConfigurations) {
   for (const std::vector<BrickClass>& classes : oddConfigurations()) {
     ClassTable t;
     ASSERT_TRUE(t.configure(classes).isOk());
-    Image<Rgb8> rgb(259, 256);
-    Image<std::uint8_t> labels(259, 256);
-    for (int r = 0; r < 256; ++r) {
-      for (int g = 0; g < 256; ++g)
-        for (int x = 0; x < 259; ++x)
-          rgb.at(x, g) = Rgb8{static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(x & 255)};
-      t.labelImage(rgb.view().asConst(), labels.view());
-      for (int g = 0; g < 256; ++g)
-        for (int x = 0; x < 259; ++x)
-          if (labels.at(x, g) != t.labelRgb(r, g, x & 255)) FAIL() << classes[0].name << " rgb " << r << "," << g << "," << (x & 255);
-    }
+    EXPECT_TRUE(test::labelImageMatchesEveryColour(t)) << classes[0].name;
   }
 }
 

@@ -2,9 +2,12 @@
 // Helpers of the colour tests: painting frames, seeded noise, HSV -> RGB for test colours.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 
+#include "color/class_table.h"
 #include "cuboid/frame.h"
 #include "cuboid/image_view.h"
 
@@ -48,6 +51,24 @@ inline Frame rgbFrame(const Image<Rgb8>& img) {
   f.colorFormat = ColorFormat::Rgb8;
   f.rgb = img.view();
   return f;
+}
+
+/// labelImage() gives labelRgb() for every one of the 2^24 RGB colours: one image per red
+/// value, g = row, b = column; width 259 leaves a tail after the 16-pixel chunks.
+inline ::testing::AssertionResult labelImageMatchesEveryColour(const ClassTable& t) {
+  Image<Rgb8> rgb(259, 256);
+  Image<std::uint8_t> labels(259, 256);
+  for (int r = 0; r < 256; ++r) {
+    for (int g = 0; g < 256; ++g)
+      for (int x = 0; x < 259; ++x)
+        rgb.at(x, g) = Rgb8{static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(x & 255)};
+    t.labelImage(rgb.view().asConst(), labels.view());
+    for (int g = 0; g < 256; ++g)
+      for (int x = 0; x < 259; ++x)
+        if (labels.at(x, g) != t.labelRgb(r, g, x & 255))
+          return ::testing::AssertionFailure() << "rgb " << r << "," << g << "," << (x & 255);
+  }
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace cuboid::test

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "color/class_table.h"
+#include "color_test_util.h"
 #include "reference_impls.h"
 
 namespace cuboid {
@@ -161,24 +162,14 @@ TEST(ClassTable, DefaultsRejectGreyWhiteAndDarkGround) {
 }
 
 TEST(ClassTable, ImageLabellingEqualsPerPixelLookupOnEveryColour) {
-  // labelImage / labelYuyvImage use their own split index (per-channel tables, four pixels a
-  // step); they must give labelRgb / labelYuv for every input. Every RGB colour: one image
-  // per red value, g = row, b = column; width 259 leaves a three-pixel tail after the 4-pixel
-  // steps. Every YUV triple: one YUYV image per u, v = row, the pair k holding y = 2k, 2k+1.
+  // labelImage / labelYuyvImage use their own index paths (16 pixels a step, a pre-test);
+  // they must give labelRgb / labelYuv for every input: every RGB colour
+  // (test::labelImageMatchesEveryColour), and every YUV triple: one YUYV image per u,
+  // v = row, the pair k holding y = 2k, 2k+1.
   for (const std::vector<BrickClass>& classes : {Config::defaults().classes, overlappingClasses()}) {
     ClassTable t;
     ASSERT_TRUE(t.configure(classes).isOk());
-    Image<Rgb8> rgb(259, 256);
-    Image<std::uint8_t> labels(259, 256);
-    for (int r = 0; r < 256; ++r) {
-      for (int g = 0; g < 256; ++g)
-        for (int x = 0; x < 259; ++x)
-          rgb.at(x, g) = Rgb8{static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(x & 255)};
-      t.labelImage(rgb.view().asConst(), labels.view());
-      for (int g = 0; g < 256; ++g)
-        for (int x = 0; x < 259; ++x)
-          if (labels.at(x, g) != t.labelRgb(r, g, x & 255)) FAIL() << "rgb " << r << "," << g << "," << (x & 255);
-    }
+    EXPECT_TRUE(test::labelImageMatchesEveryColour(t));
     std::vector<std::uint8_t> yuyv(512 * 256);
     Image<std::uint8_t> yl(256, 256);
     const ImageView<const std::uint8_t> view{256, 256, 512, yuyv.data()};

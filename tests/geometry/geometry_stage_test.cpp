@@ -28,9 +28,9 @@ struct RoiRun {
   RoiDebug debug;
 };
 
-// Renders the scene and verifies box `index` with the class `classId` (default: its own).
-RoiRun runScene(const SynthScene& scene, std::size_t index, int classId = -1, bool useClassMap = false,
-             Config config = Config::defaults()) {
+// Renders the scene and verifies the colour box `roi` with the class `classId`.
+RoiRun runRoi(const SynthScene& scene, int classId, const int roi[4], bool useClassMap = false,
+              const Config& config = Config::defaults()) {
   Image<std::uint16_t> depth;
   scene.renderDepth(depth);
   Image<std::uint8_t> classMap;
@@ -42,13 +42,22 @@ RoiRun runScene(const SynthScene& scene, std::size_t index, int classId = -1, bo
   FixedVector<Detection> out(8);
   stage.beginFrame(depth.view().asConst(), run.stats);
   RoiRequest req;
-  req.classId = classId >= 0 ? classId : scene.boxes[index].classId;
-  scene.colorRoi(index, req.colorRoi);
+  req.classId = classId;
+  std::copy(roi, roi + 4, req.colorRoi);
   if (useClassMap) req.classMap = classMap.view().asConst();
   run.outcome = stage.verify(req, depth.view().asConst(), out, run.stats);
   for (const Detection& d : out) run.detections.push_back(d);
   run.debug = stage.lastRoi();
   return run;
+}
+
+// Renders the scene and verifies box `index` (its default enlarged colour box) with the
+// class `classId` (default: its own).
+RoiRun runScene(const SynthScene& scene, std::size_t index, int classId = -1, bool useClassMap = false,
+                const Config& config = Config::defaults()) {
+  int roi[4];
+  scene.colorRoi(index, roi);
+  return runRoi(scene, classId >= 0 ? classId : scene.boxes[index].classId, roi, useClassMap, config);
 }
 
 float distance(const float a[3], const Point3f& b) {
@@ -408,46 +417,28 @@ TEST(GeometryStage, SplitsTouchingBricksOfOneColour) {
       right.a = -s * off + c * shift;
       right.b = scene.axisB() + c * off + s * shift;
       scene.boxes = {left, right};
-      Image<std::uint16_t> depth;
-      scene.renderDepth(depth);
-      Image<std::uint8_t> classMap;
-      scene.renderClassMap(classMap);
-      GeometryStage stage;
-      ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
-      FrameStats stats;
-      FixedVector<Detection> out(8);
-      stage.beginFrame(depth.view().asConst(), stats);
-      RoiRequest req;
-      req.classId = 0;
+      // One colour box over both bricks.
       int a[4], b[4];
       scene.colorRoi(0, a);
       scene.colorRoi(1, b);
-      req.colorRoi[0] = std::min(a[0], b[0]);
-      req.colorRoi[1] = std::min(a[1], b[1]);
-      req.colorRoi[2] = std::max(a[2], b[2]);
-      req.colorRoi[3] = std::max(a[3], b[3]);
-      if (useMap) req.classMap = classMap.view().asConst();
-      const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
-      const RoiDebug dbg = stage.lastRoi();
-      ASSERT_EQ(outcome, RoiOutcome::Confirmed) << "shift " << shift << " map " << useMap << ": cluster 0 measured "
-                                                << dbg.lengthM[0] << " x " << dbg.widthM[0] << " h " << dbg.heightM[0]
-                                                << ", verdict " << static_cast<int>(dbg.verdicts[0]) << ", "
-                                                << dbg.clustersTested << " clusters tested";
-      ASSERT_EQ(out.size(), 2u) << "shift " << shift << " map " << useMap;
-      EXPECT_GE(stats.get(Counter::SplitClusters), 1u);
+      const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+      const RoiRun run = runRoi(scene, 0, both, useMap);
+      const RoiDebug& dbg = run.debug;
+      ASSERT_EQ(run.outcome, RoiOutcome::Confirmed) << "shift " << shift << " map " << useMap << ": cluster 0 measured "
+                                                    << dbg.lengthM[0] << " x " << dbg.widthM[0] << " h " << dbg.heightM[0]
+                                                    << ", verdict " << static_cast<int>(dbg.verdicts[0]) << ", "
+                                                    << dbg.clustersTested << " clusters tested";
+      ASSERT_EQ(run.detections.size(), 2u) << "shift " << shift << " map " << useMap;
+      EXPECT_GE(run.stats.get(Counter::SplitClusters), 1u);
       for (std::size_t i = 0; i < 2; ++i) {
         float best = 1e9f;
-        for (const Detection& d : out) best = std::min(best, distance(d.centerM, scene.topCenter(i)));
+        for (const Detection& d : run.detections) best = std::min(best, distance(d.centerM, scene.topCenter(i)));
         EXPECT_LT(best, 0.03f) << "brick " << i << " shift " << shift << " map " << useMap;
       }
       // With splitting off, the pair is one oversized top and nothing is confirmed.
       Config off1 = Config::defaults();
       off1.geometry.maxSplitBricks = 1;
-      GeometryStage single;
-      ASSERT_TRUE(single.configure(off1, scene.calib).isOk());
-      FixedVector<Detection> none(8);
-      single.beginFrame(depth.view().asConst(), stats);
-      EXPECT_NE(single.verify(req, depth.view().asConst(), none, stats), RoiOutcome::Confirmed);
+      EXPECT_NE(runRoi(scene, 0, both, useMap, off1).outcome, RoiOutcome::Confirmed);
     }
   }
 }
@@ -535,24 +526,15 @@ TEST(GeometryStage, SmallBoxesForTheirDepthSkipTheGeometry) {
   SynthBox red;
   red.yawRad = 0.3f;
   const SynthScene near = sceneWithBrick(1.2f, 1.2f, red);
-  Image<std::uint16_t> depth;
-  near.renderDepth(depth);
-  GeometryStage stage;
-  ASSERT_TRUE(stage.configure(Config::defaults(), near.calib).isOk());
-  FrameStats stats;
-  FixedVector<Detection> out(8);
-  stage.beginFrame(depth.view().asConst(), stats);
-  RoiRequest req;
-  req.classId = 0;
   int full[4];
   near.colorRoi(0, full);
   const int cx = (full[0] + full[2]) / 2, cy = (full[1] + full[3]) / 2;
   const int speck[4] = {cx - 8, cy - 8, cx + 8, cy + 8};
-  std::copy(speck, speck + 4, req.colorRoi);
-  EXPECT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::TooSmall);
-  EXPECT_EQ(stats.get(Counter::TooSmallForDepth), 1u);
-  EXPECT_EQ(stats.get(Counter::PointsUsed), 0u) << "no points are collected for a box held back";
-  EXPECT_TRUE(out.empty());
+  const RoiRun held = runRoi(near, 0, speck);
+  EXPECT_EQ(held.outcome, RoiOutcome::TooSmall);
+  EXPECT_EQ(held.stats.get(Counter::TooSmallForDepth), 1u);
+  EXPECT_EQ(held.stats.get(Counter::PointsUsed), 0u) << "no points are collected for a box held back";
+  EXPECT_TRUE(held.detections.empty());
 
   int confirmed = 0, views = 0;
   for (int k = 0; k < 10; ++k) {
@@ -569,17 +551,9 @@ TEST(GeometryStage, SmallBoxesForTheirDepthSkipTheGeometry) {
     EXPECT_EQ(run.stats.get(Counter::TooSmallForDepth), 0u) << "view " << k;
     confirmed += run.outcome == RoiOutcome::Confirmed;
     // The bound holds for the brick's exact outline too (no enlargement, no margin).
-    Image<std::uint16_t> d;
-    scene.renderDepth(d);
-    GeometryStage tight;
-    ASSERT_TRUE(tight.configure(Config::defaults(), scene.calib).isOk());
-    FrameStats ts;
-    FixedVector<Detection> to(8);
-    tight.beginFrame(d.view().asConst(), ts);
-    RoiRequest tr;
-    tr.classId = box.classId;
-    scene.colorRoi(0, tr.colorRoi, 0.0f, 0);
-    EXPECT_NE(tight.verify(tr, d.view().asConst(), to, ts), RoiOutcome::TooSmall) << "tight box, view " << k;
+    int tight[4];
+    scene.colorRoi(0, tight, 0.0f, 0);
+    EXPECT_NE(runRoi(scene, box.classId, tight).outcome, RoiOutcome::TooSmall) << "tight box, view " << k;
   }
   EXPECT_GE(views, 8);
   EXPECT_GE(confirmed, views - 2);  // measured: 8 of 9 (the gate never fires on them)
