@@ -332,19 +332,25 @@ void ClassTable::configurePreTest() {
   // channel and satK the largest k with d >= v * k / 256 for all of them, so by construction
   // each passes "v >= vMin and d >= (v * satK) >> 8". Only cells with a labelled colour are
   // visited (a cell whose offset is 0 is uniformly unlabelled).
-  int vMin = 255, satK = 255;
-  for (int i = 0; i < 32768; ++i) {
-    if (cellBase_[i] == 0) continue;
-    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
-    for (int f = 0; f < 512; ++f) {
-      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
-      const int r = r0 + (f >> 6), g = g0 + ((f >> 3) & 7), b = b0 + (f & 7);
-      const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
-      const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
-      vMin = v < vMin ? v : vMin;
-      while ((v - mn) * 256 < satK * v) --satK;  // satK only decreases, to floor(256 d / v) at most
+  // Every labelled colour, in table order; `visit(r, g, b)` returns false to stop.
+  const auto forEachLabelled = [this](auto visit) {
+    for (int i = 0; i < 32768; ++i) {
+      if (cellBase_[i] == 0) continue;
+      const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
+      for (int f = 0; f < 512; ++f) {
+        if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
+        if (!visit(r0 + (f >> 6), g0 + ((f >> 3) & 7), b0 + (f & 7))) return;
+      }
     }
-  }
+  };
+  int vMin = 255, satK = 255;
+  forEachLabelled([&](int r, int g, int b) {
+    const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+    const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+    vMin = v < vMin ? v : vMin;
+    while ((v - mn) * 256 < satK * v) --satK;  // satK only decreases, to floor(256 d / v) at most
+    return true;
+  });
   preTest_ = PreTest{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK)};
   // Step 4: the SIMD test itself (maybeMask, the code labelImage runs) on every labelled
   // colour, 16 at a time; one rejected colour turns the pre-test off.
@@ -356,18 +362,14 @@ void ClassTable::configurePreTest() {
     ok = ok && maybeMask(loadChannels(chunk), preTest_) == (1u << kChunk) - 1;
     n = 0;
   };
-  for (int i = 0; i < 32768 && ok; ++i) {
-    if (cellBase_[i] == 0) continue;
-    const int r0 = (i >> 10) << 3, g0 = ((i >> 5) & 31) << 3, b0 = (i & 31) << 3;
-    for (int f = 0; f < 512; ++f) {
-      if (blocks_[cellBase_[i] + static_cast<std::uint32_t>(f)] == 0) continue;
-      chunk[3 * n] = static_cast<std::uint8_t>(r0 + (f >> 6));
-      chunk[3 * n + 1] = static_cast<std::uint8_t>(g0 + ((f >> 3) & 7));
-      chunk[3 * n + 2] = static_cast<std::uint8_t>(b0 + (f & 7));
-      if (++n == kChunk) flush();
-    }
-  }
-  if (n > 0) flush();
+  forEachLabelled([&](int r, int g, int b) {
+    chunk[3 * n] = static_cast<std::uint8_t>(r);
+    chunk[3 * n + 1] = static_cast<std::uint8_t>(g);
+    chunk[3 * n + 2] = static_cast<std::uint8_t>(b);
+    if (++n == kChunk) flush();
+    return ok;
+  });
+  if (ok && n > 0) flush();
   preTest_.enabled = ok;
 }
 

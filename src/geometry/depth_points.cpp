@@ -139,29 +139,30 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
   const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
   const float* colTerm = colTerm_.data();
-  if (identityExtrinsics_) {
+  // One loop for both extrinsics; `toColor` moves a depth point into the colour frame.
+  auto mapAll = [&](auto toColor) {
     for (int k = 0; k < count; ++k) {
       const int u = u0 + k * stride;
       if (row[u] == 0) continue;
       const float z = static_cast<float>(row[u]) * scale;
       const Point3f p{colTerm[u] * z, rowTerm * z, z};
       pts[k] = p;
-      // R p + t for R = I, t = +0, exactly (see configure; deprojected points are finite).
-      proj.apply(p.x + 0.0f, p.y + 0.0f, p.z + 0.0f, &cu[k], &cv[k]);
+      float x = 0, y = 0, zc = 0;
+      toColor(p, &x, &y, &zc);
+      proj.apply(x, y, zc, &cu[k], &cv[k]);
     }
+  };
+  if (identityExtrinsics_) {
+    // R p + t for R = I, t = +0, exactly (see configure; deprojected points are finite).
+    mapAll([](const Point3f& p, float* x, float* y, float* zc) {
+      *x = p.x + 0.0f;
+      *y = p.y + 0.0f;
+      *zc = p.z + 0.0f;
+    });
     return;
   }
   const RigidTransform rt{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}};
-  for (int k = 0; k < count; ++k) {
-    const int u = u0 + k * stride;
-    if (row[u] == 0) continue;
-    const float z = static_cast<float>(row[u]) * scale;
-    const Point3f p{colTerm[u] * z, rowTerm * z, z};
-    pts[k] = p;
-    float x = 0, y = 0, zc = 0;
-    rt.apply(p, &x, &y, &zc);
-    proj.apply(x, y, zc, &cu[k], &cv[k]);
-  }
+  mapAll([&rt](const Point3f& p, float* x, float* y, float* zc) { rt.apply(p, x, y, zc); });
 }
 
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision
