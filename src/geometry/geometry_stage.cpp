@@ -634,7 +634,8 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   int level = static_cast<int>(medianH / dims.heightM + 0.5f);
   level = std::max(1, std::min(level, params_.maxStackLevels));
   const float kh = static_cast<float>(level) * dims.heightM;
-  const float medNoise = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + 0.25f * sigma;
+  const float medSpread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count));  // white part
+  const float medNoise = medSpread + 0.25f * sigma;
 
   // Step 10c: outline in the ground plane. The minimum-area rectangle of the convex hull
   // gives the orientation; its extents come from quantiles of the points along those
@@ -778,7 +779,7 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // at 3-4.5 m. Farther out side faces and noise make the median a weaker measure, and the
   // quarter sigma stays.
   const float upBias = params_.noiseSigmas * sigma < dims.heightM ? 0.1f : 0.25f;
-  const float medNoiseUp = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count)) + upBias * sigma;
+  const float medNoiseUp = medSpread + upBias * sigma;
   if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoiseUp)) {
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
