@@ -23,7 +23,9 @@ constexpr double kBaselineM = 0.04986;
 constexpr double kMinRangeM = 0.17;
 // Beyond this the D435's depth is useless (D435.md sec. 3: ~10 m nominal maximum).
 constexpr double kMaxRangeM = 10.0;
-// Magnet plate on the top face centre: 0.15 m along the brick, a little under the width.
+// Magnet plate on the top face centre: 0.15 m along the brick, a little under the width
+// (the thesis's bricks, a darker shade of the brick), or the whole width in white (some
+// teams' models, ../shared/BRICKS.md), which cuts the top's colour in two.
 constexpr double kMagnetHalfLengthM = 0.075, kMagnetHalfWidthM = 0.07;
 
 // Everything a frame holds lives in fixed arrays inside Scene (kMaxBoxes, kMaxPatches): a
@@ -37,6 +39,7 @@ struct SceneBox {
   int classId = -1;
   int level = 1;
   bool magnet = false;
+  bool whitePlate = false;  ///< the magnet plate is white and spans the whole width
   bool covered = false;  ///< something is stacked on it
   int onTopOf = -1;
   // Bounds of the box's projection in each camera's normalised image plane (x/z, y/z):
@@ -487,6 +490,8 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
     b.level = level;
     b.onTopOf = below;
     b.magnet = rng.chance(spec_.magnetProb);
+    // Drawn only when the spec asks for white plates, so the other scenes keep their bytes.
+    if (b.magnet && spec_.whitePlateProb > 0) b.whitePlate = rng.chance(spec_.whitePlateProb);
     const double shade = rng.uniform(0.96, 1.04);
     b.albedo = classAlbedo(cls.name) * shade;
     if (below >= 0) scene.boxes[below].covered = true;
@@ -667,9 +672,12 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
           normal = faceNormal(b.box, hit.face);
           if (b.magnet && hit.face == BoxFace::Top) {
             const Vector3d l = b.box.toLocal(p);
-            // The plate: a darker, slightly greyer shade of the brick colour.
-            if (std::fabs(l.x()) <= kMagnetHalfLengthM && std::fabs(l.y()) <= kMagnetHalfWidthM)
+            // The plate: a darker, slightly greyer shade of the brick colour, or white.
+            if (b.whitePlate) {
+              if (std::fabs(l.x()) <= kMagnetHalfLengthM) albedo = Vector3d(0.8, 0.8, 0.78);
+            } else if (std::fabs(l.x()) <= kMagnetHalfLengthM && std::fabs(l.y()) <= kMagnetHalfWidthM) {
               albedo = (0.9 * albedo + 0.1 * Vector3d(0.5, 0.5, 0.5)) * 0.85;
+            }
           }
           // Foam texture: a few percent of brightness at 3 cm.
           albedo *= 0.97 + 0.06 * valueNoise(p.x() + p.z(), p.y() - p.z(), 0.03, scene.textureSalt + 7);

@@ -44,6 +44,7 @@ struct SceneSpec {
   double stackProb = 0;      ///< a brick is laid on top of an earlier one (truth height 2h)
   double outOfViewProb = 0;  ///< a brick is placed across the colour image border
   double magnetProb = 0;     ///< a brick carries a magnet plate of a slightly different shade
+  double whitePlateProb = 0; ///< a magnet plate is instead white and as wide as the brick
   // Ground and distractors.
   unsigned groundMask = 1u << static_cast<unsigned>(Ground::Concrete);  ///< bit per Ground allowed
   int maxGrassPatches = 0;   ///< green grass patches on a non-grass ground
@@ -61,7 +62,7 @@ struct SceneSpec {
   double holeFrac = 0.01;    ///< fraction of the image in small invalid blobs
 };
 
-/// The built-in named scenes (easy, medium, hard, distractors, close, far, sample).
+/// The built-in named scenes (easy, medium, hard, distractors, close, far, magnets, sample).
 Span<const SceneSpec> builtinScenes();
 /// The built-in scene called `name`, or nullptr.
 const SceneSpec* findScene(const char* name);

@@ -98,6 +98,17 @@ SceneSpec makeFar() {
   return s;
 }
 
+// magnets: medium's views, grounds and bricks, but every brick carries a magnet plate and
+// most plates are white and span the brick's width (some teams' models, BRICKS.md), so a
+// top's colour comes in two pieces with a 0.15 m gap.
+SceneSpec makeMagnets() {
+  SceneSpec s = makeMedium();
+  s.name = "magnets";
+  s.summary = "as medium, every brick with a magnet plate, 70% of them white and brick-wide (0.15 x 0.2 m)";
+  s.magnetProb = 1.0, s.whitePlateProb = 0.7;
+  return s;
+}
+
 // sample: the bundled fixture's scene; guaranteed to show every class and both
 // distractor kinds in each frame, at a height where even orange fits in view.
 SceneSpec makeSample() {
@@ -113,7 +124,7 @@ SceneSpec makeSample() {
 }
 
 const SceneSpec kScenes[] = {makeEasy(), makeMedium(), makeHard(), makeDistractors(),
-                             makeClose(), makeFar(),    makeSample()};
+                             makeClose(), makeFar(),    makeMagnets(), makeSample()};
 
 }  // namespace
 
