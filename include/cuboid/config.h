@@ -69,6 +69,8 @@ struct GeometryParams {
   float silhouetteNoiseRatio = 1.5f;  ///< noiseSigmas x depth noise above this many brick
                                       ///< heights: centre from the whole silhouette (see README)
   int maxSplitBricks = 3;           ///< an oversized top may be this many touching bricks (1: off)
+  float maxPlateGapM = 0.2f;        ///< a top cut in two by a plate of another colour (a white
+                                    ///< magnet plate) is rejoined across a gap up to this (0: off)
   int roiPointStride = 1;           ///< smallest stride over depth pixels inside an ROI
   int roiTargetPoints = 3000;       ///< the ROI stride is raised until at most this many cells
   int groundSampleStride = 8;       ///< whole-frame ground estimate: every n-th pixel

@@ -37,6 +37,8 @@ enum class Counter : int {
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   SplitClusters,          ///< oversized clusters split into touching same-colour bricks
   RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)
+  JoinedPieces,           ///< pairs of failed clusters tested as one top cut by a plate
+  JoinedCandidates,       ///< pairs of unconfirmed same-class boxes verified as one box
   // Output.
   BadFrameSize,           ///< frames whose images do not have the calibration's sizes
   DuplicateDetections,    ///< detections merged because two candidates confirmed one top

@@ -31,6 +31,8 @@ const char* counterName(Counter c) {
     case Counter::RejectedTilt: return "rejected_tilt";
     case Counter::SplitClusters: return "split_clusters";
     case Counter::RejectedRange: return "rejected_range";
+    case Counter::JoinedPieces: return "joined_pieces";
+    case Counter::JoinedCandidates: return "joined_candidates";
     case Counter::BadFrameSize: return "bad_frame_size";
     case Counter::DuplicateDetections: return "duplicate_detections";
     case Counter::DroppedDetections: return "dropped_detections";

@@ -2,6 +2,7 @@
 // Detector: the method's flow, colour candidates -> depth verification -> detections.
 #include "cuboid/detector.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "color/color_stage.h"
@@ -21,6 +22,8 @@ public:
     CUBOID_TRY(color_.configure(config_, calib_.color.width, calib_.color.height));
     CUBOID_TRY(geometry_.configure(config_, calib_));
     roiTops_.init(static_cast<std::size_t>(config_.capacities.maxClusters));
+    unconfirmed_.init(static_cast<std::size_t>(config_.capacities.maxCandidates));
+    piece_.init(static_cast<std::size_t>(config_.capacities.maxCandidates));
     return Status::ok();
   }
 
@@ -39,25 +42,74 @@ public:
     const auto t1 = Clock::now();
     if (!candidates.empty()) {
       geometry_.beginFrame(frame.depth, stats_);
-      for (const Candidate& c : candidates) verifyCandidate(c, frame);
+      unconfirmed_.clear();
+      piece_.clear();
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        if (verify(candidates[i].classId, candidates[i].roi, frame)) continue;
+        unconfirmed_.push(static_cast<std::int32_t>(i));
+        piece_.push(geometry_.lastRoiHadUndersizedTop() ? 1 : 0);
+      }
+      joinCandidates(candidates, frame);
+      for (const std::int32_t i : unconfirmed_) {
+        if (i >= 0) addRegion(candidates[static_cast<std::size_t>(i)].classId, candidates[static_cast<std::size_t>(i)].bbox);
+      }
     }
     stats_.stageMs[static_cast<int>(Stage::Geometry)] = msSince(t1);
     return finish(frame, t0);
   }
 
 private:
-  void verifyCandidate(const Candidate& c, const Frame& frame) {
+  // Verifies the colour box `roi` of class `classId` in depth; true when it confirmed tops.
+  bool verify(int classId, const int roi[4], const Frame& frame) {
     RoiRequest req;
-    req.classId = c.classId;
-    for (int i = 0; i < 4; ++i) req.colorRoi[i] = c.roi[i];
+    req.classId = classId;
+    for (int i = 0; i < 4; ++i) req.colorRoi[i] = roi[i];
     req.classMap = color_.classMap();
     roiTops_.clear();
     const RoiOutcome outcome = geometry_.verify(req, frame.depth, roiTops_, stats_);
-    if (outcome == RoiOutcome::Confirmed && !roiTops_.empty()) {
-      for (const Detection& d : roiTops_) mergeDetection(d);
-      return;
+    if (outcome != RoiOutcome::Confirmed || roiTops_.empty()) return false;
+    for (const Detection& d : roiTops_) mergeDetection(d);
+    return true;
+  }
+
+  // Step 2b: a plate across a top's whole width in another colour (a white magnet plate,
+  // ../shared/BRICKS.md) cuts the top's colour region in two, and each half's box holds
+  // only half a top. Two unconfirmed candidates of one class, each of whose boxes held a
+  // top-height cluster shorter than the brick, and whose boxes are at most the smaller
+  // box's longer side apart, are verified once more as one box (the geometry then rejoins
+  // the halves, GeometryStage step 10f). Each candidate leads at most one such attempt,
+  // with the first near partner after it, so a frame costs at most one extra verification
+  // per candidate; a confirmed pair is no longer a region.
+  void joinCandidates(Span<const Candidate> candidates, const Frame& frame) {
+    const std::size_t n = unconfirmed_.size();
+    for (std::size_t a = 0; a < n; ++a) {
+      if (unconfirmed_[a] < 0 || piece_[a] == 0) continue;
+      const Candidate& ca = candidates[static_cast<std::size_t>(unconfirmed_[a])];
+      for (std::size_t b = a + 1; b < n; ++b) {
+        if (unconfirmed_[b] < 0 || piece_[b] == 0) continue;
+        const Candidate& cb = candidates[static_cast<std::size_t>(unconfirmed_[b])];
+        if (cb.classId != ca.classId || !boxesNear(ca.bbox, cb.bbox)) continue;
+        const int roi[4] = {std::min(ca.roi[0], cb.roi[0]), std::min(ca.roi[1], cb.roi[1]),
+                            std::max(ca.roi[2], cb.roi[2]), std::max(ca.roi[3], cb.roi[3])};
+        stats_.add(Counter::JoinedCandidates);
+        if (verify(ca.classId, roi, frame)) {
+          unconfirmed_[a] = -1;
+          unconfirmed_[b] = -1;
+        }
+        break;
+      }
     }
-    addRegion(c.classId, c.bbox);
+  }
+
+  // The gap between two boxes (pixels, 0 when they overlap) is at most the smaller box's
+  // longer side (a plate is shorter than the pieces of a top are wide).
+  static bool boxesNear(const int a[4], const int b[4]) {
+    const int gx = std::max(0, std::max(a[0] - b[2], b[0] - a[2]) - 1);
+    const int gy = std::max(0, std::max(a[1] - b[3], b[1] - a[3]) - 1);
+    const auto longer = [](const int r[4]) { return std::max(r[2] - r[0] + 1, r[3] - r[1] + 1); };
+    const auto areaOf = [](const int r[4]) { return (r[2] - r[0] + 1) * (r[3] - r[1] + 1); };
+    const int reach = areaOf(a) < areaOf(b) ? longer(a) : longer(b);
+    return gx <= reach && gy <= reach;
   }
 
   // Two candidates (e.g. a brick split by its magnet plate) can confirm the same top: keep
@@ -80,6 +132,8 @@ private:
   ColorStage color_;
   GeometryStage geometry_;
   FixedVector<Detection> roiTops_;
+  FixedVector<std::int32_t> unconfirmed_;  // candidates not confirmed (-1 once joined)
+  FixedVector<std::uint8_t> piece_;        // ... whose box held a top shorter than its brick
 };
 
 }  // namespace

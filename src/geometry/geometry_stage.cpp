@@ -99,7 +99,8 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   groups_.init(roiCap);
   heights_.init(roiCap);
   clusterOf_.init(roiCap);
-  order_.init(roiCap);
+  order_.init(2 * roiCap);  // the clusters, then room for one joined pair (step 10f)
+  pieces_.init(static_cast<std::size_t>(maxClusters_));
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
   cursor_.init(static_cast<std::size_t>(maxClusters_));
   flat_.init(roiCap);
@@ -265,6 +266,7 @@ bool GeometryStage::chooseGround(Plane* ground, GroundSource* source) {
 RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std::uint16_t> depth,
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
+  undersizedTop_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
   if (!configured_ || depth.empty() || depth.width != calib.depth.width || depth.height != calib.depth.height ||
@@ -574,17 +576,70 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     order_[cursor_[static_cast<std::size_t>(c)]++] = static_cast<std::uint32_t>(i);
   }
 
-  // Step 10: the brick-top test of every cluster large enough.
+  // Step 10: the brick-top test of every cluster large enough; those that fail are kept
+  // as possible pieces of a top cut by a plate (step 10f).
   bool confirmed = false;
+  pieces_.clear();
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
-    testCluster(request, b, e, /*strip=*/false, out, stats, &confirmed);
+    if (!testCluster(request, b, e, ClusterKind::Whole, out, stats, &confirmed) && params_.maxPlateGapM > 0)
+      pieces_.push(Piece{static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e), {0, 0}, {0, 0}});
   }
+  if (pieces_.size() >= 2) joinPieces(request, out, stats, &confirmed);
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
 }
 
-void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, bool strip,
+void GeometryStage::joinPieces(const RoiRequest& request, FixedVector<Detection>& out, FrameStats& stats,
+                               bool* confirmed) {
+  // Step 10f: a plate across the top's whole width that is not the brick's colour (a white
+  // magnet plate, ../shared/BRICKS.md) leaves no top candidates there (step 7 wants the
+  // class colour), so the top comes as two clusters with the plate's length between them,
+  // each too small to pass. Two failed clusters whose ground outlines' bounding boxes are
+  // at most maxPlateGapM apart are tested once more as one cluster, with every test of a
+  // whole top (the joined outline must be one brick: its size, area, height and tilt).
+  // A piece joins at most one pair; pairs are tried in cluster order (deterministic).
+  for (Piece& pc : pieces_) {
+    pc.lo[0] = pc.lo[1] = 1e30f;
+    pc.hi[0] = pc.hi[1] = -1e30f;
+    for (std::uint32_t k = pc.begin; k < pc.end; ++k) {
+      const Point3f& p = points_[order_[k]];
+      const float a = dot3(e1_, p), b = dot3(e2_, p);
+      pc.lo[0] = std::min(pc.lo[0], a);
+      pc.hi[0] = std::max(pc.hi[0], a);
+      pc.lo[1] = std::min(pc.lo[1], b);
+      pc.hi[1] = std::max(pc.hi[1], b);
+    }
+  }
+  const float maxGap2 = params_.maxPlateGapM * params_.maxPlateGapM;
+  const std::size_t tail = order_.size();  // joined pairs go after the clusters
+  const std::size_t np = pieces_.size();
+  for (std::size_t i = 0; i < np; ++i) {
+    for (std::size_t j = i + 1; j < np && pieces_[i].end > pieces_[i].begin; ++j) {
+      const Piece &a = pieces_[i], &b = pieces_[j];
+      if (b.end == b.begin) continue;  // already joined
+      float gap2 = 0;
+      for (int axis = 0; axis < 2; ++axis) {
+        const float d = std::max(0.0f, std::max(a.lo[axis] - b.hi[axis], b.lo[axis] - a.hi[axis]));
+        gap2 += d * d;
+      }
+      if (gap2 > maxGap2) continue;
+      const std::size_t na = a.end - a.begin, nb = b.end - b.begin;
+      order_.resize(tail + na + nb);  // capacity 2 x maxRoiPoints >= clusters + one pair
+      std::uint32_t* const dst = order_.data() + tail;
+      std::copy(order_.data() + a.begin, order_.data() + a.end, dst);
+      std::copy(order_.data() + b.begin, order_.data() + b.end, dst + na);
+      stats.add(Counter::JoinedPieces);
+      if (testCluster(request, tail, tail + na + nb, ClusterKind::Joined, out, stats, confirmed)) {
+        pieces_[i].end = pieces_[i].begin;
+        pieces_[j].end = pieces_[j].begin;
+      }
+    }
+  }
+  order_.resize(tail);
+}
+
+bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, ClusterKind kind,
                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   const CameraCalibration& calib = reg_.calibration();
   const ClassDims& dims = classes_[static_cast<std::size_t>(request.classId)];
@@ -760,7 +815,7 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   if (partial) {
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
-    return;
+    return false;
   }
   // Beyond maxConfirmRangeM the depth noise is several brick heights and a centre is no
   // longer good to 10 cm: the top stays an unconfirmed region.
@@ -770,7 +825,7 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     if (std::sqrt(mx * mx + my * my + mz * mz) > static_cast<double>(params_.maxConfirmRangeM)) {
       stats.add(Counter::RejectedRange);
       verdict(ClusterVerdict::Range);
-      return;
+      return false;
     }
   }
   // Above the level the allowance is smaller while the noise band is narrower than a brick:
@@ -783,21 +838,25 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoiseUp)) {
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
-    return;
+    return false;
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
   // about one sigma, the hull area by noiseSigmas sigma on every side.
   // A strip cut from a larger cluster (step 10c') must fit the brick twice as tightly: the
   // cut itself is a guess, and a wrong one leaves an outline that is only nearly a brick.
-  const float tight = strip ? 0.5f : 1.0f;
-  const float inflate = tight * sigma;
+  // Two joined pieces (step 10f) must be a brick's length to the same half tolerance; their
+  // width is that of each piece, measured like any top's.
+  const float tightL = kind != ClusterKind::Whole ? 0.5f : 1.0f;
+  const float tightW = kind == ClusterKind::Strip ? 0.5f : 1.0f;
+  const float inflateL = tightL * sigma, inflateW = tightW * sigma;
+  const float inflate = inflateW;  // a strip's other side (step 10c'): Whole and Strip only
   const float hullInflate = params_.noiseSigmas * sigma;
   // (g is already in the measurement; adding it here again would only widen the gate.)
-  const float tolL = tight * (params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM);
-  const float tolW = tight * (params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM);
-  const bool allowSplit = !strip && params_.maxSplitBricks > 1;
-  if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflate ||
-      widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflate) {
+  const float tolL = tightL * (params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM);
+  const float tolW = tightW * (params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM);
+  const bool allowSplit = kind == ClusterKind::Whole && params_.maxSplitBricks > 1;
+  if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflateL ||
+      widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflateW) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering
     // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
     // cluster is cut into that many equal strips, and each strip must pass every test on
@@ -842,20 +901,23 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
             continue;
           if (splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
                            e / static_cast<float>(parts), parts, out, stats, confirmed))
-            return;
+            return true;
         }
       }
     }
+    // A top-height cluster shorter than the brick may be one piece of a top cut by a plate.
+    if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - tolL)) undersizedTop_ = true;
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Size);
-    return;
+    return false;
   }
   const float nominal = dims.lengthM * dims.widthM;
   const float areaHi = nominal * (1 + params_.areaToleranceFrac) + 2.0f * hullInflate * (dims.lengthM + dims.widthM);
   if (area < nominal * (1 - params_.areaToleranceFrac) || area > areaHi) {
+    if (kind == ClusterKind::Whole && area < nominal) undersizedTop_ = true;
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Area);
-    return;
+    return false;
   }
 
   // Step 10d: the surface must be parallel to the ground (the top face is; a tilted board
@@ -873,7 +935,7 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (top.angleTo(ground_) > params_.maxTiltRad + slack) {
         stats.add(Counter::RejectedTilt);
         verdict(ClusterVerdict::Tilt);
-        return;
+        return false;
       }
     }
   }
@@ -910,13 +972,14 @@ void GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     }
   }
   // Score: 1 for a perfect fit, falling linearly with each relative error.
-  const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflate);
-  const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflate);
+  const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflateL);
+  const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflateW);
   const float eH = std::fabs(medianH - kh) / (params_.heightToleranceM + medNoise + params_.planeDistanceM);
   det.score = clamp01(1.0f - (eL + eW + eH) / 3.0f);
   verdict(ClusterVerdict::Accepted);
   *confirmed = true;
   if (!out.push(det)) stats.add(Counter::DroppedDetections);
+  return true;
 }
 
 bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,
@@ -949,7 +1012,7 @@ bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, s
     std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return strip(i) == s; });
     const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
     if (e - b >= static_cast<std::size_t>(params_.minClusterPoints))
-      testCluster(request, b, e, /*strip=*/true, out, stats, confirmed);
+      testCluster(request, b, e, ClusterKind::Strip, out, stats, confirmed);
     first = mid;
   }
   if (out.size() > before) return true;

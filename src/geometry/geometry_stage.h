@@ -96,6 +96,9 @@ public:
   const Plane* frameGround() const { return frameGroundValid_ ? &frameGround_ : nullptr; }
   int frameGroundInliers() const { return frameGroundInliers_; }
   const RoiDebug& lastRoi() const { return debug_; }
+  /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
+  /// smaller) than its brick: possibly one piece of a top cut by a plate of another colour.
+  bool lastRoiHadUndersizedTop() const { return undersizedTop_; }
   const DepthRegistration& registration() const { return reg_; }
 
 private:
@@ -107,16 +110,25 @@ private:
   // The local ground's height over the frame ground near the ROI's points (step 5a).
   bool localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset);
   bool chooseGround(Plane* ground, GroundSource* source);
-  // Tests order_[begin, end) as one brick top; an oversized one may be split (once) into
-  // touching bricks of the class, each tested again as a `strip` (with tighter limits).
-  void testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, bool strip,
+  // What testCluster() is given: a cluster as found, a strip cut from an oversized one
+  // (tighter limits, not split again), or two pieces of one top joined across a plate of
+  // another colour (step 10f; not split).
+  enum class ClusterKind { Whole, Strip, Joined };
+  // Tests order_[begin, end) as one brick top; an oversized Whole one may be split (once)
+  // into touching bricks of the class, each tested again as a Strip. True when it (or its
+  // strips) gave a detection.
+  bool testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, ClusterKind kind,
                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+  // Step 10f: clusters that failed on their own, tested in pairs as the two pieces of a top
+  // cut by a plate of another colour (geometry.maxPlateGapM).
+  void joinPieces(const RoiRequest& request, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
   // Splits order_[begin, end) into `parts` equal strips across the rectangle axis (ux, uy)
   // (from `lo`, strip width `step`, metres in ground coordinates) and tests each strip.
   bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
                     float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
   bool configured_ = false;
+  bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()
   GeometryParams params_;
   float cosMaxTilt_ = 1;
   int maxPlanes_ = 4;
@@ -135,9 +147,16 @@ private:
   FixedVector<std::uint8_t> groups_;       // point -> 1 = top candidate (near some k*h), 0 = not
   FixedVector<float> heights_;             // point -> height above ground
   FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
-  FixedVector<std::uint32_t> order_;       // points sorted by cluster
+  FixedVector<std::uint32_t> order_;       // points sorted by cluster, then joined pieces (2x capacity)
   FixedVector<std::uint32_t> clusterStart_;  // first entry of each cluster in order_
   FixedVector<std::uint32_t> cursor_;        // fill position of each cluster
+  // A cluster that failed on its own (step 10f): its range in order_ and its outline's
+  // bounding box in ground coordinates (e1, e2).
+  struct Piece {
+    std::uint32_t begin, end;
+    float lo[2], hi[2];
+  };
+  FixedVector<Piece> pieces_;
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
