@@ -813,6 +813,9 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.heightM[slot] = medianH;
   }
   if (partial) {
+    // Cut by the box's border at a top's height: possibly a piece of a top that continues
+    // beyond the box (see lastRoiHadUndersizedTop()).
+    if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) undersizedTop_ = true;
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
     return false;
@@ -905,8 +908,10 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
         }
       }
     }
-    // A top-height cluster shorter than the brick may be one piece of a top cut by a plate.
-    if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - tolL)) undersizedTop_ = true;
+    // A top-height cluster with a side shorter than the brick's may be one piece of a top
+    // cut by a plate (for a red brick the pieces are a width long and under half a width wide).
+    if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - tolL || widthM < dims.widthM - tolW))
+      undersizedTop_ = true;
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Size);
     return false;
