@@ -584,32 +584,43 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
     if (!testCluster(request, b, e, ClusterKind::Whole, out, stats, &confirmed) && params_.maxPlateGapM > 0)
-      pieces_.push(Piece{static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e), {0, 0}, {0, 0}});
+      pieces_.push(Piece{static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e), c, {0, 0}, {0, 0}, {0, 0}, 0});
   }
-  if (pieces_.size() >= 2) joinPieces(request, out, stats, &confirmed);
+  if (pieces_.size() >= 2) joinPieces(request, dims, n, out, stats, &confirmed);
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
 }
 
-void GeometryStage::joinPieces(const RoiRequest& request, FixedVector<Detection>& out, FrameStats& stats,
-                               bool* confirmed) {
+void GeometryStage::joinPieces(const RoiRequest& request, const ClassDims& dims, std::size_t n,
+                               FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   // Step 10f: a plate across the top's whole width that is not the brick's colour (a white
   // magnet plate, ../shared/BRICKS.md) leaves no top candidates there (step 7 wants the
   // class colour), so the top comes as two clusters with the plate's length between them,
   // each too small to pass. Two failed clusters whose ground outlines' bounding boxes are
   // at most maxPlateGapM apart are tested once more as one cluster, with every test of a
   // whole top (the joined outline must be one brick: its size, area, height and tilt).
+  // The gap itself must be mostly at the top's height (a plate on the top, not ground
+  // between two bricks whose inner pieces would make a brick just as well).
   // A piece joins at most one pair; pairs are tried in cluster order (deterministic).
   for (Piece& pc : pieces_) {
     pc.lo[0] = pc.lo[1] = 1e30f;
     pc.hi[0] = pc.hi[1] = -1e30f;
+    double sa = 0, sb = 0, sh = 0;
     for (std::uint32_t k = pc.begin; k < pc.end; ++k) {
-      const Point3f& p = points_[order_[k]];
+      const std::uint32_t i = order_[k];
+      const Point3f& p = points_[i];
       const float a = dot3(e1_, p), b = dot3(e2_, p);
       pc.lo[0] = std::min(pc.lo[0], a);
       pc.hi[0] = std::max(pc.hi[0], a);
       pc.lo[1] = std::min(pc.lo[1], b);
       pc.hi[1] = std::max(pc.hi[1], b);
+      sa += static_cast<double>(a);
+      sb += static_cast<double>(b);
+      sh += static_cast<double>(heights_[i]);
     }
+    const double cnt = static_cast<double>(pc.end - pc.begin);
+    pc.mean[0] = static_cast<float>(sa / cnt);
+    pc.mean[1] = static_cast<float>(sb / cnt);
+    pc.meanH = static_cast<float>(sh / cnt);
   }
   const float maxGap2 = params_.maxPlateGapM * params_.maxPlateGapM;
   const std::size_t tail = order_.size();  // joined pairs go after the clusters
@@ -623,7 +634,7 @@ void GeometryStage::joinPieces(const RoiRequest& request, FixedVector<Detection>
         const float d = std::max(0.0f, std::max(a.lo[axis] - b.hi[axis], b.lo[axis] - a.hi[axis]));
         gap2 += d * d;
       }
-      if (gap2 > maxGap2) continue;
+      if (gap2 > maxGap2 || !plateBetween(a, b, dims, n)) continue;
       const std::size_t na = a.end - a.begin, nb = b.end - b.begin;
       order_.resize(tail + na + nb);  // capacity 2 x maxRoiPoints >= clusters + one pair
       std::uint32_t* const dst = order_.data() + tail;
@@ -637,6 +648,53 @@ void GeometryStage::joinPieces(const RoiRequest& request, FixedVector<Detection>
     }
   }
   order_.resize(tail);
+}
+
+bool GeometryStage::plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) const {
+  // The gap: along the line through the pieces' centres (u), between the near ends of the
+  // two pieces, and across it within a quarter of the narrower piece's width of the
+  // pieces' middle line. Of the ROI's other points there, at least half must lie at the
+  // pieces' top height (the plate). Fewer than 3 points there (a narrow gap, or no depth)
+  // say nothing either way, and the joined outline alone decides.
+  float ux = b.mean[0] - a.mean[0], uy = b.mean[1] - a.mean[1];
+  const float len = std::sqrt(ux * ux + uy * uy);
+  if (!(len > 1e-4f)) return false;
+  ux /= len;
+  uy /= len;
+  // Extents along and across u, from the pieces' points.
+  float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f}, crossLo[2] = {1e30f, 1e30f}, crossHi[2] = {-1e30f, -1e30f};
+  const Piece* both[2] = {&a, &b};
+  for (int s = 0; s < 2; ++s) {
+    for (std::uint32_t k = both[s]->begin; k < both[s]->end; ++k) {
+      const Point3f& p = points_[order_[k]];
+      const float x = dot3(e1_, p), y = dot3(e2_, p);
+      const float along = x * ux + y * uy, across = -x * uy + y * ux;
+      lo[s] = std::min(lo[s], along);
+      hi[s] = std::max(hi[s], along);
+      crossLo[s] = std::min(crossLo[s], across);
+      crossHi[s] = std::max(crossHi[s], across);
+    }
+  }
+  const float g0 = hi[0], g1 = lo[1];  // a lies before b along u
+  if (!(g1 > g0)) return true;  // no gap between them along u
+  const float mid = 0.25f * (crossLo[0] + crossHi[0] + crossLo[1] + crossHi[1]);
+  const float halfCross = 0.25f * std::min(crossHi[0] - crossLo[0], crossHi[1] - crossLo[1]);
+  const auto level = static_cast<int>(0.5f * (a.meanH + b.meanH) / dims.heightM + 0.5f);
+  const float kh = static_cast<float>(level) * dims.heightM;
+  int inGap = 0, atTop = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t c = clusterOf_[i];
+    if (c == a.cluster || c == b.cluster) continue;
+    const Point3f& p = points_[i];
+    const float x = dot3(e1_, p), y = dot3(e2_, p);
+    const float along = x * ux + y * uy, across = -x * uy + y * ux;
+    if (along < g0 || along > g1 || std::fabs(across - mid) > halfCross) continue;
+    ++inGap;
+    const float noise = params_.noiseSigmas * sigmaAt(p.z);
+    const float h = heights_[i];
+    if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) ++atTop;
+  }
+  return inGap < 3 || 2 * atTop >= inGap;
 }
 
 bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, std::size_t end, ClusterKind kind,

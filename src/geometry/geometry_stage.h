@@ -121,7 +121,12 @@ private:
                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
   // Step 10f: clusters that failed on their own, tested in pairs as the two pieces of a top
   // cut by a plate of another colour (geometry.maxPlateGapM).
-  void joinPieces(const RoiRequest& request, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+  struct Piece;
+  void joinPieces(const RoiRequest& request, const ClassDims& dims, std::size_t n, FixedVector<Detection>& out,
+                  FrameStats& stats, bool* confirmed);
+  // Whether the ROI's other points between pieces a and b are mostly at their top's height
+  // (a plate), among the first n points.
+  bool plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) const;
   // Splits order_[begin, end) into `parts` equal strips across the rectangle axis (ux, uy)
   // (from `lo`, strip width `step`, metres in ground coordinates) and tests each strip.
   bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
@@ -154,7 +159,10 @@ private:
   // bounding box in ground coordinates (e1, e2).
   struct Piece {
     std::uint32_t begin, end;
+    std::int32_t cluster;  // its id in clusterOf_
     float lo[2], hi[2];
+    float mean[2];  // centre of its points (ground coordinates)
+    float meanH;    // mean height of its points
   };
   FixedVector<Piece> pieces_;
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -185,23 +186,27 @@ TEST(Detector, RealScenesWithoutBricksGiveNoDetections) {
 
 // Accuracy on fresh synthetic scenes (not the ones used for tuning): precision, recall and
 // centre error against the generator's truth, scored by RECORDING.md's rules.
-void expectAccuracy(const char* scene, std::uint64_t seed, int count, double minPrecision, double minRecall,
-                    double maxMeanErrorM, double minRangeM = 0, double maxRangeM = 1e9) {
+void scoreScene(const char* scene, std::uint64_t seed, int count, const Config& config, eval::Score* score) {
   CameraCalibration calib;
   const std::vector<Rendered> frames = render(scene, seed, count, &calib);
-  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  Result<std::unique_ptr<Detector>> d = Detector::create(config, calib);
   ASSERT_TRUE(d.isOk());
-  eval::Score score;
-  score.minRangeM = minRangeM;
-  score.maxRangeM = maxRangeM;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const FrameResult r = d.value()->process(frameOf(frames[i], static_cast<std::uint32_t>(i)));
     const std::string text = line(*d.value(), r);
     Result<io::ParsedFrame> parsed =
         io::parseDetectionLine(ByteSpan(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
     ASSERT_TRUE(parsed.isOk()) << parsed.status().message();
-    score.addFrame(parsed.value(), &frames[i].truth);
+    score->addFrame(parsed.value(), &frames[i].truth);
   }
+}
+
+void expectAccuracy(const char* scene, std::uint64_t seed, int count, double minPrecision, double minRecall,
+                    double maxMeanErrorM, double minRangeM = 0, double maxRangeM = 1e9) {
+  eval::Score score;
+  score.minRangeM = minRangeM;
+  score.maxRangeM = maxRangeM;
+  scoreScene(scene, seed, count, Config::defaults(), &score);
   EXPECT_GT(score.all.visible, 0u);
   EXPECT_GE(score.all.precision(), minPrecision) << scene << ": " << score.all.falsePositives << " false positives";
   EXPECT_GE(score.all.recall(), minRecall) << scene << ": " << score.all.correct + score.all.drifted << " of "
@@ -221,6 +226,21 @@ TEST(DetectorAccuracy, CloseScenes) { expectAccuracy("close", 103, 6, 1.0, 0.90,
 // Floors below the measured 22/23 and 13/16, above what this stop started from.
 TEST(DetectorAccuracy, HardScenesInRange) { expectAccuracy("hard", 104, 8, 0.995, 0.90, 0.03, 0.3, 6.0); }
 TEST(DetectorAccuracy, FarScenesInRange) { expectAccuracy("far", 105, 8, 0.995, 0.75, 0.03, 0.3, 6.0); }
+// White brick-wide magnet plates cut most tops' colour in two (BRICKS.md); the detector
+// rejoins the halves (geometry step 10f, detector step 2b).
+TEST(DetectorAccuracy, MagnetScenes) {
+  expectAccuracy("magnets", 106, 8, 0.995, 0.90, 0.02);
+  // Without the join (geometry.maxPlateGapM = 0) most bricks with a white plate are lost.
+  eval::Score with, without;
+  Config off = Config::defaults();
+  off.geometry.maxPlateGapM = 0;
+  scoreScene("magnets", 106, 8, Config::defaults(), &with);
+  scoreScene("magnets", 106, 8, off, &without);
+  const std::size_t found = with.all.correct + with.all.drifted, foundOff = without.all.correct + without.all.drifted;
+  std::printf("magnets: %zu of %zu found, %zu without the join\n", found, static_cast<std::size_t>(with.all.visible),
+              foundOff);
+  EXPECT_GE(found, foundOff + with.all.visible / 10);
+}
 
 }  // namespace
 }  // namespace cuboid

@@ -401,6 +401,81 @@ TEST(GeometryStage, ClassMapSplitsTouchingBricksOfTwoColours) {
   EXPECT_NE(wrongColour.outcome, RoiOutcome::Confirmed);
 }
 
+// A white magnet plate across the whole width (BRICKS.md) is not the brick's colour, so the
+// class map cuts the top in two; the pieces are rejoined (step 10f) and the centre is the
+// whole top's. Red (pieces 0.075 m long) and green, near and far, several yaws, seen from
+// nearly above (in slanted views the side face below the plate, in the brick's colour,
+// may still connect the pieces).
+TEST(GeometryStage, RejoinsATopCutByAPlateOfAnotherColour) {
+  int views = 0, lostWithoutJoin = 0;
+  for (const int classId : {0, 1}) {
+    for (const float height : {1.5f, 3.5f}) {
+      for (const float yaw : {0.0f, 0.7f, 1.4f}) {
+        SynthScene scene;
+        scene.cameraHeightM = height;
+        scene.pitchRad = 1.5f;
+        SynthBox box;
+        box.classId = classId;
+        box.lengthM = classId == 0 ? 0.30f : 0.60f;
+        box.yawRad = yaw;
+        box.b = scene.axisB();
+        box.plateLengthM = 0.15f;
+        scene.boxes = {box};
+        const RoiRun run = runScene(scene, 0, -1, /*useClassMap=*/true);
+        ASSERT_EQ(run.outcome, RoiOutcome::Confirmed)
+            << "class " << classId << " height " << height << " yaw " << yaw << ": " << run.debug.clustersTested
+            << " clusters tested, the first " << run.debug.lengthM[0] << " x " << run.debug.widthM[0];
+        ASSERT_EQ(run.detections.size(), 1u);
+        EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(0)), 0.03f);
+        EXPECT_NEAR(run.detections[0].sizeM[0], box.lengthM, 0.25f * box.lengthM);
+        // Without the join (geometry.maxPlateGapM = 0) each piece is too short. (Where the
+        // noise-grown cluster distance bridges the plate, at 3.5 m, or a view keeps a strip
+        // of the brick's colour across, the pieces come as one cluster anyway.)
+        Config off = Config::defaults();
+        off.geometry.maxPlateGapM = 0;
+        if (runScene(scene, 0, -1, true, off).outcome != RoiOutcome::Confirmed) {
+          ++lostWithoutJoin;
+          EXPECT_GE(run.stats.get(Counter::JoinedPieces), 1u) << "class " << classId << " height " << height;
+        }
+        ++views;
+      }
+    }
+  }
+  EXPECT_EQ(views, 12);
+  EXPECT_GE(lostWithoutJoin, 6) << "the plate no longer cuts the tops in these views";
+}
+
+// Pieces with ground between them are not one top: a red block as short as a piece
+// (0.075 m) lies in line with a red brick cut by its plate, a plate's length (0.15 m) of
+// ground before it. Block and near piece make a brick's outline as well as the two pieces
+// do; the ground seen between them must keep them apart, so that the brick is found (with
+// the block on either side, so that it is tried first in one of the two layouts).
+TEST(GeometryStage, JoinsOnlyPiecesWithThePlateBetween) {
+  for (const float side : {-1.0f, 1.0f}) {
+    SynthScene scene;
+    scene.cameraHeightM = 1.5f;
+    scene.pitchRad = 1.5f;
+    SynthBox block, brick;
+    block.yawRad = brick.yawRad = 0.7f;
+    block.lengthM = 0.075f;
+    brick.a = 0.1f;
+    brick.b = scene.axisB();
+    const float off = side * (0.15f + 0.15f + 0.5f * 0.075f);
+    block.a = brick.a + off * std::cos(0.7f);
+    block.b = brick.b + off * std::sin(0.7f);
+    brick.plateLengthM = 0.15f;
+    scene.boxes = {block, brick};
+    int a[4], b[4];
+    scene.colorRoi(0, a);
+    scene.colorRoi(1, b);
+    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    const RoiRun run = runRoi(scene, 0, both, true);
+    ASSERT_EQ(run.detections.size(), 1u) << "side " << side;
+    EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(1)), 0.03f) << "side " << side;
+    EXPECT_GE(run.stats.get(Counter::JoinedPieces), 1u);
+  }
+}
+
 // Two bricks of one colour laid side by side (2 mm apart, the second shifted along its
 // length) come as one cluster twice a brick wide; it must be cut into the two bricks.
 TEST(GeometryStage, SplitsTouchingBricksOfOneColour) {

@@ -42,6 +42,8 @@ struct SynthBox {
   float lengthM = 0.30f, widthM = 0.20f, heightM = 0.20f;
   float baseM = 0;   ///< bottom face above the ground
   int classId = 0;
+  float plateLengthM = 0;  ///< a band this long across the top's centre, brick-wide, of no
+                           ///< class colour (a white magnet plate); 0 = none. Class map only.
 };
 
 /// A camera at cameraHeightM above a flat ground, pitched down by pitchRad (pi/2 = nadir),
@@ -167,6 +169,23 @@ struct SynthScene {
     }
   }
 
+  /// Whether the hit o + t r on box k lies on its top face within its plate band.
+  bool onPlate(const SynthBox& k, const float o[3], const float r[3], float t) const {
+    if (!(k.plateLengthM > 0)) return false;
+    float e1[3], e2[3];
+    basis(e1, e2);
+    const Plane g = ground();
+    const float c = std::cos(k.yawRad), s = std::sin(k.yawRad);
+    const Point3f cp = at(k.a, k.b, k.baseM + k.heightM / 2);
+    float along = 0, up = 0;
+    for (int j = 0; j < 3; ++j) {
+      const float d = o[j] + t * r[j] - (j == 0 ? cp.x : j == 1 ? cp.y : cp.z);
+      along += d * (c * e1[j] + s * e2[j]);
+      up += d * g.n[j];
+    }
+    return std::fabs(along) <= 0.5f * k.plateLengthM && up > 0.5f * k.heightM - 1e-3f;
+  }
+
   /// Colour-sized class map (class+1 of the box seen, 0 ground/none), cast from the
   /// colour camera (pinhole part only).
   void renderClassMap(Image<std::uint8_t>& map) const {
@@ -183,7 +202,8 @@ struct SynthScene {
         const float r[3] = {static_cast<float>(R[0] * x + R[1] * y + R[2] * z), static_cast<float>(R[3] * x + R[4] * y + R[5] * z),
                             static_cast<float>(R[6] * x + R[7] * y + R[8] * z)};
         int label = -1;
-        cast(o, r, &label);
+        const float t = cast(o, r, &label);
+        if (label >= 1 && onPlate(boxes[static_cast<std::size_t>(label - 1)], o, r, t)) label = 0;
         map.at(u, v) = label >= 1 ? static_cast<std::uint8_t>(boxes[static_cast<std::size_t>(label - 1)].classId + 1) : 0;
       }
     }
