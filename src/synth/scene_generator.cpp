@@ -764,6 +764,7 @@ Status SceneGenerator::render(std::uint32_t frameIndex, const ImageView<Rgb8>& c
       bi.level = b.level;
       bi.topHeightM = top.z();
       bi.magnet = b.magnet;
+      bi.whitePlate = b.whitePlate;
       bi.lengthM = 2 * b.box.half.x(), bi.widthM = 2 * b.box.half.y(), bi.heightM = 2 * b.box.half.z();
       for (int corner = 0; corner < 4; ++corner) {
         const Vector3d local{(corner & 1) ? b.box.half.x() : -b.box.half.x(), (corner & 2) ? b.box.half.y() : -b.box.half.y(),

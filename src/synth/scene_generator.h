@@ -79,6 +79,7 @@ struct BrickInfo {
   int level = 1;           ///< 1 = on the ground, 2 = on another brick
   double topHeightM = 0;   ///< top face above the ground (level * class height)
   bool magnet = false;     ///< carries a magnet plate
+  bool whitePlate = false; ///< ... and the plate is white and brick-wide (covers the centre)
   double topCorners[4][3] = {};  ///< top-face corners, depth camera frame, metres
   double lengthM = 0, widthM = 0, heightM = 0;  ///< the box's size
 };

@@ -121,7 +121,7 @@ TEST(SceneGenerator, CalibrationIsValidAndD435Like) {
 // the truth agrees with the images the generator drew.
 TEST(SceneGenerator, TruthAgreesWithImagesAcrossScenesAndSeeds) {
   const Config config = Config::defaults();
-  int checked = 0, noDepth = 0, stacked = 0;
+  int checked = 0, noDepth = 0, stacked = 0, whitePlates = 0;
   for (const SceneSpec& spec : builtinScenes()) {
     for (std::uint64_t seed : {1ull, 2ull, 3ull}) {
       SceneGenerator gen(spec, seed);
@@ -157,13 +157,15 @@ TEST(SceneGenerator, TruthAgreesWithImagesAcrossScenesAndSeeds) {
             EXPECT_TRUE(pc.x() >= -0.5f && pc.y() >= -0.5f && pc.x() <= kColorWidth - 0.5f && pc.y() <= kColorHeight - 0.5f)
                 << where << " colour corner at " << pc.transpose();
           }
-          // Colour: the centre lands on a pixel of the brick's colour.
+          // Colour: the centre lands on a pixel of the brick's colour (of no class colour on
+          // a white plate).
           const Eigen::Vector2f pc = projectPoint(calib.color, toColor(calib, tb.center));
           const int cu = static_cast<int>(std::lround(pc.x())), cv = static_cast<int>(std::lround(pc.y()));
           ASSERT_TRUE(f.color.view().contains(cu, cv)) << where;
           const Rgb8 px = f.color.at(cu, cv);
-          EXPECT_TRUE(inClassColor(brick, px)) << where << " pixel (" << cu << "," << cv << ") = " << int(px.r) << ","
-                                               << int(px.g) << "," << int(px.b);
+          EXPECT_EQ(inClassColor(brick, px), !bi.whitePlate) << where << " pixel (" << cu << "," << cv << ") = " << int(px.r)
+                                                             << "," << int(px.g) << "," << int(px.b);
+          if (bi.whitePlate) ++whitePlates;
           // Depth: the median of valid samples around the centre is within 4 sigma + 1 cm.
           const Eigen::Vector2f pd = projectPoint(calib.depth, Eigen::Vector3f(static_cast<float>(c.x()), static_cast<float>(c.y()),
                                                                                 static_cast<float>(c.z())));
@@ -187,6 +189,7 @@ TEST(SceneGenerator, TruthAgreesWithImagesAcrossScenesAndSeeds) {
   // The test must have checked plenty: visible bricks, stacked ones, and nearly all with depth.
   EXPECT_GE(checked, 80);
   EXPECT_GE(stacked, 3);
+  EXPECT_GE(whitePlates, 3);  // the magnets scene draws them
   EXPECT_LE(noDepth * 20, checked) << noDepth << " of " << checked << " visible bricks had no depth at the centre";
 }
 
