@@ -49,6 +49,8 @@ struct GeometryParams {
   float maxPlaneDistanceM = 0.07f;  ///< cap on inlier distance incl. noise (< brick height / 2)
   float noiseRmsAt1mM = 0.004f;     ///< depth RMS at 1 m; grows with z^2 (D435.md sec. 6)
   float noiseSigmas = 2.5f;         ///< how many RMS a point may deviate, [0.5, 10]
+  float maxNoiseGain = 3.0f;        ///< a frame whose ground shows more noise than noiseRmsAt1mM
+                                    ///< uses the measured value, up to this many times it (1: off)
   float ransacConfidence = 0.999f;  ///< p in iter >= ln(1-p)/ln(1-w^n)
   int ransacMaxIterations = 200;    ///< hard cap of hypotheses per plane
   int ransacEvalPoints = 600;       ///< hypotheses are scored on at most this many points

@@ -121,6 +121,8 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
                                static_cast<std::size_t>((calib.depth.height + s - 1) / s);
   framePoints_.init(frameCap);
   frameLabels_.init(frameCap);
+  frameScratch_.init(frameCap);
+  noiseRms_ = params_.noiseRmsAt1mM;
   ransac_.configure(std::max(roiCap, frameCap));
   frameGroundValid_ = false;
   configured_ = true;
@@ -134,16 +136,16 @@ RansacParams GeometryStage::ransacParams() const {
   r.minInliers = params_.minPlaneInliers;
   r.maxEvalPoints = params_.ransacEvalPoints;
   r.inlier.baseM = params_.planeDistanceM;
-  r.inlier.rmsAt1mM = params_.noiseRmsAt1mM;
+  r.inlier.rmsAt1mM = noiseRms_;
   r.inlier.sigmas = params_.noiseSigmas;
   r.inlier.maxM = params_.maxPlaneDistanceM;
   return r;
 }
 
 void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats& stats) {
-  (void)stats;
   frameGroundValid_ = false;
   frameGroundInliers_ = 0;
+  noiseRms_ = params_.noiseRmsAt1mM;
   if (!configured_ || depth.empty() || depth.width != reg_.calibration().depth.width ||
       depth.height != reg_.calibration().depth.height)
     return;
@@ -173,6 +175,42 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   frameGround_ = fit.plane;
   frameGroundInliers_ = fit.inliers;
   frameGroundValid_ = true;
+  measureNoise();
+  if (noiseRms_ > params_.noiseRmsAt1mM) stats.add(Counter::NoisierDepth);
+}
+
+void GeometryStage::measureNoise() {
+  // Step 3: every noise-dependent threshold assumes noiseRmsAt1mM * z^2. A camera, scene or
+  // light can give more (a worse calibration, little texture, sun on the projector), and
+  // then true tops fail the height and size tests and noisy tops pass as drifted ones. The
+  // ground shows the noise actually present. A stereo depth error dz moves a point p along
+  // its ray by (dz / z) p, which changes its distance to the plane n.x + d = 0 by
+  // (dz / z) n.p = -dz d / z for a ground point (n.p = -d, d the camera's height). So each
+  // ground point's residual r gives dz = r z / d, and r / (d z) estimates the RMS at 1 m,
+  // robustly as 1.4826 x the median absolute value (the normal's MAD), over the points in
+  // a band wide enough for three times the configured noise (bricks and boxes above the
+  // ground are few, and near by far outside it). Only a larger value is used (an uneven
+  // ground adds to the residuals too, and the configured value stays the floor), and only
+  // when it exceeds the configured by a quarter: on the synthetic sets, whose noise the
+  // default describes, the estimate spreads by +-10% from frame to frame, and a camera
+  // that is configured right should get the same thresholds in every frame. It is capped
+  // at maxNoiseGain times the configured.
+  const float cfg = params_.noiseRmsAt1mM;
+  const float height = frameGround_.d;
+  if (!(params_.maxNoiseGain > 1) || !(height > 0.05f)) return;
+  frameScratch_.clear();
+  for (const Point3f& p : framePoints_) {
+    const float dz = height * p.z;  // r = (depth error / z^2) * d z
+    const float band = std::min(0.5f, params_.planeDistanceM + 3.0f * params_.noiseSigmas * cfg * dz);
+    const float r = std::fabs(frameGround_.signedDistance(p));
+    if (r < band) frameScratch_.push(r / dz);
+  }
+  const std::size_t n = frameScratch_.size();
+  if (n < 100) return;
+  float* const b = frameScratch_.data();
+  std::nth_element(b, b + n / 2, b + n);
+  const float measured = 1.4826f * b[n / 2];
+  if (measured > 1.25f * cfg) noiseRms_ = std::min(measured, params_.maxNoiseGain * cfg);
 }
 
 bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset) {
@@ -515,7 +553,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const Point3f* const pts = points_.data();
     const Point2f* const px = colorPx_.data();
     const float brickH = dims.heightM, below = params_.heightToleranceM, over = params_.planeDistanceM;
-    const float sigmas = params_.noiseSigmas, rms = params_.noiseRmsAt1mM;
+    const float sigmas = params_.noiseSigmas, rms = noiseRms_;
     const int levels = params_.maxStackLevels;
     const bool overFrame = frameGroundValid_;
     for (std::size_t i = 0; i < n; ++i) {
@@ -552,7 +590,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cp.radiusCells = 1;
   cp.toleranceM = params_.clusterToleranceM;
   cp.perMeterM = 2.2f * static_cast<float>(stride) / static_cast<float>(calib.depth.fx);
-  cp.perMeter2M = 1.42f * params_.noiseSigmas * params_.noiseRmsAt1mM;
+  cp.perMeter2M = 1.42f * params_.noiseSigmas * noiseRms_;
   clusterOf_.assign(n, -1);
   const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
 

@@ -94,6 +94,10 @@ public:
 
   /// The frame ground of the last beginFrame(), or nullptr when there was none.
   const Plane* frameGround() const { return frameGroundValid_ ? &frameGround_ : nullptr; }
+  /// The depth RMS at 1 m used since the last beginFrame(): geometry.noiseRmsAt1mM, or the
+  /// noise measured on the frame's ground when that is over 1.25 times larger (at most
+  /// geometry.maxNoiseGain times the configured value).
+  float noiseRmsAt1mM() const { return noiseRms_; }
   int frameGroundInliers() const { return frameGroundInliers_; }
   const RoiDebug& lastRoi() const { return debug_; }
   /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
@@ -105,7 +109,9 @@ private:
   struct ClassDims {
     float lengthM, widthM, heightM;
   };
-  float sigmaAt(float z) const { return params_.noiseRmsAt1mM * z * z; }
+  float sigmaAt(float z) const { return noiseRms_ * z * z; }
+  // Step 3 of beginFrame(): the frame's depth noise, measured on its ground.
+  void measureNoise();
   RansacParams ransacParams() const;
   // The local ground's height over the frame ground near the ROI's points (step 5a).
   bool localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset);
@@ -187,6 +193,10 @@ private:
   // Frame ground.
   FixedVector<Point3f> framePoints_;
   FixedVector<std::uint8_t> frameLabels_;
+  FixedVector<float> frameScratch_;  // measureNoise()'s residuals
+  // The depth RMS at 1 m this frame's tests use: noiseRmsAt1mM, or more when the frame's
+  // ground shows more (measureNoise(); see lastNoiseRmsAt1mM()).
+  float noiseRms_ = 0.004f;
   Plane frameGround_;
   bool frameGroundValid_ = false;
   int frameGroundInliers_ = 0;

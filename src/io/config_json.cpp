@@ -56,6 +56,7 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Float, silhouetteNoiseRatio),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxSplitBricks),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxPlateGapM),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, maxNoiseGain),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, roiPointStride),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, roiTargetPoints),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, groundSampleStride),

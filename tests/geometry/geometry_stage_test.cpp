@@ -445,6 +445,39 @@ TEST(GeometryStage, RejoinsATopCutByAPlateOfAnotherColour) {
   EXPECT_GE(lostWithoutJoin, 6) << "the plate no longer cuts the tops in these views";
 }
 
+// The frame's ground shows the depth noise actually present: clearly noisier than
+// configured, the tests use the measured RMS (capped at maxNoiseGain x), never less than
+// configured, and not at all with maxNoiseGain = 1.
+TEST(GeometryStage, MeasuresTheDepthNoiseOnTheGround) {
+  const float cfg = Config::defaults().geometry.noiseRmsAt1mM;
+  auto measured = [](float sceneNoise, const Config& config) {
+    SynthScene scene;
+    scene.cameraHeightM = 3.0f;
+    scene.pitchRad = 1.0f;
+    scene.noiseRmsAt1mM = sceneNoise;
+    SynthBox box;
+    box.b = scene.axisB();
+    scene.boxes = {box};
+    Image<std::uint16_t> depth;
+    scene.renderDepth(depth);
+    GeometryStage stage;
+    EXPECT_TRUE(stage.configure(config, scene.calib).isOk());
+    FrameStats stats;
+    stage.beginFrame(depth.view().asConst(), stats);
+    EXPECT_NE(stage.frameGround(), nullptr);
+    EXPECT_EQ(stats.get(Counter::NoisierDepth), stage.noiseRmsAt1mM() > config.geometry.noiseRmsAt1mM ? 1u : 0u);
+    return stage.noiseRmsAt1mM();
+  };
+  const Config defaults = Config::defaults();
+  EXPECT_EQ(measured(0.0f, defaults), cfg);          // exact depth: the configured floor
+  EXPECT_EQ(measured(cfg, defaults), cfg);           // as configured: within the 25% margin
+  EXPECT_NEAR(measured(2.0f * cfg, defaults), 2.0f * cfg, 0.25f * cfg);
+  EXPECT_EQ(measured(6.0f * cfg, defaults), 3.0f * cfg);  // capped at maxNoiseGain
+  Config off = defaults;
+  off.geometry.maxNoiseGain = 1;
+  EXPECT_EQ(measured(2.0f * cfg, off), cfg);
+}
+
 // Pieces with ground between them are not one top: a red block as short as a piece
 // (0.075 m) lies in line with a red brick cut by its plate, a plate's length (0.15 m) of
 // ground before it. Block and near piece make a brick's outline as well as the two pieces
