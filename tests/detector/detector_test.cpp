@@ -27,10 +27,8 @@ struct Rendered {
   io::TruthFrame truth;
 };
 
-std::vector<Rendered> render(const char* scene, std::uint64_t seed, int frames, CameraCalibration* calib) {
-  const synth::SceneSpec* spec = synth::findScene(scene);
-  EXPECT_NE(spec, nullptr) << scene;
-  synth::SceneGenerator gen(*spec, seed);
+std::vector<Rendered> render(const synth::SceneSpec& spec, std::uint64_t seed, int frames, CameraCalibration* calib) {
+  synth::SceneGenerator gen(spec, seed);
   *calib = gen.calibration();
   std::vector<Rendered> out(static_cast<std::size_t>(frames));
   for (int i = 0; i < frames; ++i) {
@@ -40,6 +38,12 @@ std::vector<Rendered> render(const char* scene, std::uint64_t seed, int frames, 
     EXPECT_TRUE(gen.render(static_cast<std::uint32_t>(i), r.color.view(), r.depth.view(), r.truth).isOk());
   }
   return out;
+}
+
+std::vector<Rendered> render(const char* scene, std::uint64_t seed, int frames, CameraCalibration* calib) {
+  const synth::SceneSpec* spec = synth::findScene(scene);
+  EXPECT_NE(spec, nullptr) << scene;
+  return spec != nullptr ? render(*spec, seed, frames, calib) : std::vector<Rendered>{};
 }
 
 Frame frameOf(const Rendered& r, std::uint32_t number) {
@@ -186,9 +190,9 @@ TEST(Detector, RealScenesWithoutBricksGiveNoDetections) {
 
 // Accuracy on fresh synthetic scenes (not the ones used for tuning): precision, recall and
 // centre error against the generator's truth, scored by RECORDING.md's rules.
-void scoreScene(const char* scene, std::uint64_t seed, int count, const Config& config, eval::Score* score) {
+void scoreScene(const synth::SceneSpec& spec, std::uint64_t seed, int count, const Config& config, eval::Score* score) {
   CameraCalibration calib;
-  const std::vector<Rendered> frames = render(scene, seed, count, &calib);
+  const std::vector<Rendered> frames = render(spec, seed, count, &calib);
   Result<std::unique_ptr<Detector>> d = Detector::create(config, calib);
   ASSERT_TRUE(d.isOk());
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -206,7 +210,8 @@ void expectAccuracy(const char* scene, std::uint64_t seed, int count, double min
   eval::Score score;
   score.minRangeM = minRangeM;
   score.maxRangeM = maxRangeM;
-  scoreScene(scene, seed, count, Config::defaults(), &score);
+  ASSERT_NE(synth::findScene(scene), nullptr) << scene;
+  scoreScene(*synth::findScene(scene), seed, count, Config::defaults(), &score);
   EXPECT_GT(score.all.visible, 0u);
   EXPECT_GE(score.all.precision(), minPrecision) << scene << ": " << score.all.falsePositives << " false positives";
   EXPECT_GE(score.all.recall(), minRecall) << scene << ": " << score.all.correct + score.all.drifted << " of "
@@ -234,12 +239,34 @@ TEST(DetectorAccuracy, MagnetScenes) {
   eval::Score with, without;
   Config off = Config::defaults();
   off.geometry.maxPlateGapM = 0;
-  scoreScene("magnets", 106, 8, Config::defaults(), &with);
-  scoreScene("magnets", 106, 8, off, &without);
+  scoreScene(*synth::findScene("magnets"), 106, 8, Config::defaults(), &with);
+  scoreScene(*synth::findScene("magnets"), 106, 8, off, &without);
   const std::size_t found = with.all.correct + with.all.drifted, foundOff = without.all.correct + without.all.drifted;
   std::printf("magnets: %zu of %zu found, %zu without the join\n", found, static_cast<std::size_t>(with.all.visible),
               foundOff);
   EXPECT_GE(found, foundOff + with.all.visible / 10);
+}
+
+// Depth twice as noisy as the default configuration says (stereo subpixel 0.16 instead of
+// 0.08), far scenes at 0.3-6 m: each frame measures the noise on its ground and tests with
+// it. With the measurement off (geometry.maxNoiseGain = 1) most bricks fail the noise-
+// scaled height and size tests.
+TEST(DetectorAccuracy, DepthNoisierThanConfigured) {
+  synth::SceneSpec spec = *synth::findScene("far");
+  spec.subpixel = 0.16;
+  eval::Score with, without;
+  with.minRangeM = without.minRangeM = 0.3;
+  with.maxRangeM = without.maxRangeM = 6.0;
+  Config off = Config::defaults();
+  off.geometry.maxNoiseGain = 1;
+  scoreScene(spec, 107, 8, Config::defaults(), &with);
+  scoreScene(spec, 107, 8, off, &without);
+  std::printf("noisy far: recall %.3f precision %.3f, without measuring %.3f / %.3f\n", with.all.recall(),
+              with.all.precision(), without.all.recall(), without.all.precision());
+  EXPECT_GT(with.all.visible, 10u);
+  EXPECT_GE(with.all.recall(), 0.75);
+  EXPECT_GE(with.all.recall(), without.all.recall() + 0.3);
+  EXPECT_GE(with.all.precision(), without.all.precision());
 }
 
 }  // namespace
