@@ -199,14 +199,18 @@ void GeometryStage::measureNoise() {
   const float height = frameGround_.d;
   if (!(params_.maxNoiseGain > 1) || !(height > 0.05f)) return;
   frameScratch_.clear();
-  for (const Point3f& p : framePoints_) {
+  // An even subsample of about kNoiseSamples points: the median's relative error is then
+  // about 1.25 / sqrt(n) = 4%, well inside the margin below, at a tenth of the cost.
+  const std::size_t stride = framePoints_.size() / kNoiseSamples + 1;
+  for (std::size_t i = 0; i < framePoints_.size(); i += stride) {
+    const Point3f& p = framePoints_[i];
     const float dz = height * p.z;  // r = (depth error / z^2) * d z
     const float band = std::min(0.5f, params_.planeDistanceM + 3.0f * params_.noiseSigmas * cfg * dz);
     const float r = std::fabs(frameGround_.signedDistance(p));
     if (r < band) frameScratch_.push(r / dz);
   }
   const std::size_t n = frameScratch_.size();
-  if (n < 100) return;
+  if (n < kNoiseSamples / 8) return;
   float* const b = frameScratch_.data();
   std::nth_element(b, b + n / 2, b + n);
   const float measured = 1.4826f * b[n / 2];

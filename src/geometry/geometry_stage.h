@@ -112,6 +112,7 @@ private:
   float sigmaAt(float z) const { return noiseRms_ * z * z; }
   // Step 3 of beginFrame(): the frame's depth noise, measured on its ground.
   void measureNoise();
+  static constexpr std::size_t kNoiseSamples = 1024;
   RansacParams ransacParams() const;
   // The local ground's height over the frame ground near the ROI's points (step 5a).
   bool localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset);
