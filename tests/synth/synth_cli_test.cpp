@@ -48,6 +48,18 @@ bool exists(const std::string& path) {
 
 ByteSpan bytesOf(const std::string& s) { return {reinterpret_cast<const unsigned char*>(s.data()), s.size()}; }
 
+// --subpixel changes the depth noise only: the colour images and the truth stay the same.
+TEST(SynthCli, SubpixelChangesOnlyTheDepthNoise) {
+  const std::string base = test::makeTempDir("synth-subpixel");
+  ASSERT_EQ(runCuboid("synth --scene easy --frames 1 --seed 9 --out " + base + "/a"), 0);
+  ASSERT_EQ(runCuboid("synth --scene easy --frames 1 --seed 9 --subpixel 0.08 --out " + base + "/b"), 0);
+  ASSERT_EQ(runCuboid("synth --scene easy --frames 1 --seed 9 --subpixel 0.2 --out " + base + "/c"), 0);
+  EXPECT_EQ(readFile(base + "/a/000000.depth.pgm"), readFile(base + "/b/000000.depth.pgm"));  // the default
+  EXPECT_NE(readFile(base + "/a/000000.depth.pgm"), readFile(base + "/c/000000.depth.pgm"));
+  EXPECT_EQ(readFile(base + "/a/000000.color.ppm"), readFile(base + "/c/000000.color.ppm"));
+  EXPECT_EQ(readFile(base + "/a/truth.jsonl"), readFile(base + "/c/truth.jsonl"));
+}
+
 TEST(SynthCli, UsageErrorsExitTwoAndNameTheProblem) {
   const std::string dir = test::makeTempDir("synth-usage") + "/out";
   std::string err;
@@ -57,6 +69,10 @@ TEST(SynthCli, UsageErrorsExitTwoAndNameTheProblem) {
   EXPECT_NE(err.find("unknown scene \"nope\""), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 0 --seed 1 --out " + dir, &err), 2);
   EXPECT_NE(err.find("--frames \"0\""), std::string::npos) << err;
+  EXPECT_EQ(runCuboid("synth --scene easy --frames 1 --seed 1 --subpixel 1.5 --out " + dir, &err), 2);
+  EXPECT_NE(err.find("--subpixel \"1.5\""), std::string::npos) << err;
+  EXPECT_EQ(runCuboid("synth --scene easy --frames 1 --seed 1 --subpixel 0.1x --out " + dir, &err), 2);
+  EXPECT_NE(err.find("--subpixel \"0.1x\""), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 2 --seed -4 --out " + dir, &err), 2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 2 --seed 1 --out", &err), 2);
