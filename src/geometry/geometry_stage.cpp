@@ -123,6 +123,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   frameLabels_.init(frameCap);
   frameScratch_.init(frameCap);
   noiseRms_ = params_.noiseRmsAt1mM;
+  confirmRange_ = params_.maxConfirmRangeM;
   ransac_.configure(std::max(roiCap, frameCap));
   frameGroundValid_ = false;
   configured_ = true;
@@ -146,6 +147,7 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
   frameGroundValid_ = false;
   frameGroundInliers_ = 0;
   noiseRms_ = params_.noiseRmsAt1mM;
+  confirmRange_ = params_.maxConfirmRangeM;
   if (!configured_ || depth.empty() || depth.width != reg_.calibration().depth.width ||
       depth.height != reg_.calibration().depth.height)
     return;
@@ -215,6 +217,10 @@ void GeometryStage::measureNoise() {
   std::nth_element(b, b + n / 2, b + n);
   const float measured = 1.4826f * b[n / 2];
   if (measured > 1.25f * cfg) noiseRms_ = std::min(measured, params_.maxNoiseGain * cfg);
+  // The noise grows with z^2, so it reaches the level of maxConfirmRangeM at a range
+  // shorter by sqrt(noise ratio): beyond that, centres drift by more than 10 cm (with
+  // twice the noise, 20-30 cm at 5-6 m), and tops are left as regions there.
+  confirmRange_ = params_.maxConfirmRangeM * std::sqrt(cfg / noiseRms_);
 }
 
 bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::uint8_t>& classMap, float* offset) {
@@ -920,12 +926,13 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     verdict(ClusterVerdict::Partial);
     return false;
   }
-  // Beyond maxConfirmRangeM the depth noise is several brick heights and a centre is no
+  // Beyond maxConfirmRangeM (scaled for a noisier frame, see confirmRange_) the depth
+  // noise is several brick heights and a centre is no
   // longer good to 10 cm: the top stays an unconfirmed region.
   {
     const double n = static_cast<double>(count);
     const double mx = sumX / n, my = sumY / n, mz = sumZ / n;
-    if (std::sqrt(mx * mx + my * my + mz * mz) > static_cast<double>(params_.maxConfirmRangeM)) {
+    if (std::sqrt(mx * mx + my * my + mz * mz) > static_cast<double>(confirmRange_)) {
       stats.add(Counter::RejectedRange);
       verdict(ClusterVerdict::Range);
       return false;

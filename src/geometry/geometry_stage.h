@@ -96,8 +96,11 @@ public:
   const Plane* frameGround() const { return frameGroundValid_ ? &frameGround_ : nullptr; }
   /// The depth RMS at 1 m used since the last beginFrame(): geometry.noiseRmsAt1mM, or the
   /// noise measured on the frame's ground when that is over 1.25 times larger (at most
-  /// geometry.maxNoiseGain times the configured value).
+  /// geometry.maxNoiseGain times the configured value). Tops are then confirmed only up to
+  /// confirmRangeM() = maxConfirmRangeM x sqrt(configured / used), the range at which the
+  /// noise is what it is at maxConfirmRangeM otherwise.
   float noiseRmsAt1mM() const { return noiseRms_; }
+  float confirmRangeM() const { return confirmRange_; }
   int frameGroundInliers() const { return frameGroundInliers_; }
   const RoiDebug& lastRoi() const { return debug_; }
   /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
@@ -198,6 +201,7 @@ private:
   // The depth RMS at 1 m this frame's tests use: noiseRmsAt1mM, or more when the frame's
   // ground shows more (measureNoise(); see lastNoiseRmsAt1mM()).
   float noiseRms_ = 0.004f;
+  float confirmRange_ = 6.5f;  // maxConfirmRangeM, shorter by sqrt(noise ratio) when noisier
   Plane frameGround_;
   bool frameGroundValid_ = false;
   int frameGroundInliers_ = 0;

@@ -248,25 +248,31 @@ TEST(DetectorAccuracy, MagnetScenes) {
 }
 
 // Depth twice as noisy as the default configuration says (stereo subpixel 0.16 instead of
-// 0.08), far scenes at 0.3-6 m: each frame measures the noise on its ground and tests with
-// it. With the measurement off (geometry.maxNoiseGain = 1) most bricks fail the noise-
-// scaled height and size tests.
+// 0.08), at 0.3-6 m: each frame measures the noise on its ground and tests with it, and
+// confirms tops only as far as the noise allows centres good to 10 cm (6.5 m / sqrt 2).
+// With the measurement off (geometry.maxNoiseGain = 1), medium scenes lose bricks to the
+// noise-scaled height and size tests, and far ones report drifted centres at 5-6 m.
 TEST(DetectorAccuracy, DepthNoisierThanConfigured) {
-  synth::SceneSpec spec = *synth::findScene("far");
-  spec.subpixel = 0.16;
-  eval::Score with, without;
-  with.minRangeM = without.minRangeM = 0.3;
-  with.maxRangeM = without.maxRangeM = 6.0;
   Config off = Config::defaults();
   off.geometry.maxNoiseGain = 1;
-  scoreScene(spec, 107, 8, Config::defaults(), &with);
-  scoreScene(spec, 107, 8, off, &without);
-  std::printf("noisy far: recall %.3f precision %.3f, without measuring %.3f / %.3f\n", with.all.recall(),
-              with.all.precision(), without.all.recall(), without.all.precision());
-  EXPECT_GT(with.all.visible, 10u);
-  EXPECT_GE(with.all.recall(), 0.75);
-  EXPECT_GE(with.all.recall(), without.all.recall() + 0.3);
-  EXPECT_GE(with.all.precision(), without.all.precision());
+  eval::Score score[2][2];  // [scene: medium, far][measured, off]
+  const char* scenes[2] = {"medium", "far"};
+  for (int k = 0; k < 2; ++k) {
+    synth::SceneSpec spec = *synth::findScene(scenes[k]);
+    spec.subpixel = 0.16;
+    for (int m = 0; m < 2; ++m) {
+      score[k][m].minRangeM = 0.3;
+      score[k][m].maxRangeM = 6.0;
+      scoreScene(spec, 107, 8, m == 0 ? Config::defaults() : off, &score[k][m]);
+      std::printf("noisy %s, %s: precision %.3f recall %.3f of %zu\n", scenes[k], m == 0 ? "measured" : "off",
+                  score[k][m].all.precision(), score[k][m].all.recall(), static_cast<std::size_t>(score[k][m].all.visible));
+    }
+  }
+  EXPECT_GE(score[0][0].all.precision(), 0.99);
+  EXPECT_GE(score[0][0].all.recall(), 0.90);
+  EXPECT_GE(score[0][0].all.recall(), score[0][1].all.recall() + 0.03);
+  EXPECT_GE(score[1][0].all.precision(), 0.95);
+  EXPECT_GE(score[1][0].all.precision(), score[1][1].all.precision() + 0.2);
 }
 
 }  // namespace

@@ -466,6 +466,9 @@ TEST(GeometryStage, MeasuresTheDepthNoiseOnTheGround) {
     stage.beginFrame(depth.view().asConst(), stats);
     EXPECT_NE(stage.frameGround(), nullptr);
     EXPECT_EQ(stats.get(Counter::NoisierDepth), stage.noiseRmsAt1mM() > config.geometry.noiseRmsAt1mM ? 1u : 0u);
+    // Tops are confirmed as far as the noise is what it is at maxConfirmRangeM otherwise.
+    EXPECT_FLOAT_EQ(stage.confirmRangeM(), config.geometry.maxConfirmRangeM *
+                                               std::sqrt(config.geometry.noiseRmsAt1mM / stage.noiseRmsAt1mM()));
     return stage.noiseRmsAt1mM();
   };
   const Config defaults = Config::defaults();
