@@ -732,11 +732,13 @@ private:
 };
 
 constexpr const char* kUsage =
-    "usage: cuboid_peers RECORDING [--config FILE] [--cpu-time]\n"
+    "usage: cuboid_peers RECORDING [--config FILE] [--cpu-time] [--repeat N]\n"
     "The cuboid method on OpenCV + PCL (the reference of `cuboid compare`); prints the\n"
     "detection JSON Lines of RECORDING.md on stdout, one line a frame, with \"ms\":\n"
     "wall time of the frame's processing, or with --cpu-time the process CPU time (robust\n"
-    "on a loaded machine; `cuboid compare` uses it for every approach).\n";
+    "on a loaded machine; `cuboid compare` uses it for every approach). --repeat N\n"
+    "processes each frame N times (1..20) and reports the fastest; the output is the first\n"
+    "run's.\n";
 
 // Milliseconds of the chosen clock.
 double nowMs(bool cpu) {
@@ -759,6 +761,7 @@ int main(int argc, char** argv) {
   const char* dir = nullptr;
   const char* configPath = nullptr;
   bool cpuTime = false;
+  int repeat = 1;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0) {
       std::fputs(kUsage, stdout);
@@ -766,6 +769,14 @@ int main(int argc, char** argv) {
     }
     if (std::strcmp(argv[i], "--cpu-time") == 0) {
       cpuTime = true;
+    } else if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) {
+      char* end = nullptr;
+      const long v = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || v < 1 || v > 20) {
+        std::fprintf(stderr, "cuboid_peers: --repeat \"%s\": expected a number in 1..20\n", argv[i]);
+        return 2;
+      }
+      repeat = static_cast<int>(v);
     } else if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
       configPath = argv[++i];
     } else if (argv[i][0] != '-' && dir == nullptr) {
@@ -823,14 +834,25 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cuboid_peers: skipped: %s\n", source.value()->lastSkip().message());
       continue;
     }
-    const double t0 = nowMs(cpuTime);
+    double t0 = nowMs(cpuTime);
     peer.process(frame);
+    double best = nowMs(cpuTime) - t0;
+    // The output is the first run's (PCL's sampling need not repeat itself); the repeats
+    // are timed only.
+    const std::vector<Detection> detections = peer.detections_;
+    const std::vector<Region> regions = peer.regions_;
+    const cuboid::FrameStats stats = peer.stats_;
+    for (int k = 1; k < repeat; ++k) {
+      t0 = nowMs(cpuTime);
+      peer.process(frame);
+      best = std::min(best, nowMs(cpuTime) - t0);
+    }
     cuboid::FrameResult r;
     r.frame = frame.number;
-    r.ms = nowMs(cpuTime) - t0;
-    r.detections = cuboid::Span<const Detection>(peer.detections_.data(), peer.detections_.size());
-    r.regions = cuboid::Span<const Region>(peer.regions_.data(), peer.regions_.size());
-    r.stats = peer.stats_;
+    r.ms = best;
+    r.detections = cuboid::Span<const Detection>(detections.data(), detections.size());
+    r.regions = cuboid::Span<const Region>(regions.data(), regions.size());
+    r.stats = stats;
     const std::size_t n = cuboid::io::formatDetectionLine(r, peer.classNames(), cuboid::MutableByteSpan(line.data(), line.size()));
     if (n == 0) {
       std::fprintf(stderr, "cuboid_peers: frame %u: detection line too long\n", r.frame);

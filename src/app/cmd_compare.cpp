@@ -12,6 +12,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: cuboid compare RECORDING... [--peers PATH | --no-peers] [--config FILE] [--range MIN:MAX]\n"
-    "                      [--json] [--wall]\n"
+    "                      [--json] [--wall] [--repeat N]\n"
     "\n"
     "Runs every approach on every recording and prints one table, one row per approach:\n"
     "  ours        the detector (colour candidates verified by depth geometry)\n"
@@ -48,6 +49,10 @@ constexpr const char* kUsage =
     "  --json         one JSON object instead of the table (with per-distance tallies)\n"
     "  --wall         time frames by wall clock (the detectors' own \"ms\") instead of the\n"
     "                 default process CPU time, which a loaded machine distorts far less\n"
+    "  --repeat N     process each frame N times in a row (1..20, default 1) and take the\n"
+    "                 fastest as its time; the first run's output is scored. Time a\n"
+    "                 virtual machine's host takes from the process counts as its CPU time;\n"
+    "                 the fastest of a few runs leaves such bursts out, for every approach\n"
     "\n"
     "Speed ratio = peer median ms / approach median ms, both measured in this run, each\n"
     "on one core (the peer runs OpenCV single-threaded).\n"
@@ -117,7 +122,7 @@ double cpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-int detectInto(int fd, const char* dir, const Config& config, int which, bool wall) {
+int detectInto(int fd, const char* dir, const Config& config, int which, bool wall, int repeat) {
   RunSetup setup;
   setup.command = "compare";
   setup.range.last = ReplayOptions{}.lastFrame;  // every frame: the replay default range
@@ -134,9 +139,16 @@ int detectInto(int fd, const char* dir, const Config& config, int which, bool wa
     if (got == NextFrame::Failed) return kExitBadInput;
     if (got == NextFrame::End) break;
     if (got == NextFrame::Skipped) continue;
-    const double c0 = cpuMs();
-    FrameResult r = detector.process(frame);
-    if (!wall) r.ms = cpuMs() - c0;
+    // Deterministic: every repeat gives the first run's output; only the time is kept.
+    double best = 0;
+    FrameResult r;
+    for (int k = 0; k < repeat; ++k) {
+      const double c0 = cpuMs();
+      r = detector.process(frame);
+      const double ms = wall ? r.ms : cpuMs() - c0;
+      best = k == 0 ? ms : std::min(best, ms);
+    }
+    r.ms = best;
     const std::size_t n = io::formatDetectionLine(r, detector.classNames(), MutableByteSpan(line.data(), line.size()));
     if (n == 0) {
       std::fprintf(stderr, "cuboid compare: %s: frame %u: detection line too long\n", dir, r.frame);
@@ -153,7 +165,7 @@ int detectInto(int fd, const char* dir, const Config& config, int which, bool wa
 // wait4's rusage (Linux ru_maxrss, kilobytes; a fork starts with this small process's
 // pages). which: 0 ours, 1 colour-only, 2 depth-only, 3 the peer binary.
 Status runApproach(int which, const std::string& binary, const char* dir, const Config& config, const char* configPath,
-                   bool wall, std::vector<io::ParsedFrame>* frames, double* memBytes) {
+                   bool wall, int repeat, std::vector<io::ParsedFrame>* frames, double* memBytes) {
   int fds[2];
   if (::pipe(fds) != 0) return Status::error(Errc::Io, "pipe: %s", std::strerror(errno));
   std::vector<std::string> args = {binary, dir};
@@ -162,6 +174,10 @@ Status runApproach(int which, const std::string& binary, const char* dir, const 
     args.push_back(configPath);
   }
   if (!wall) args.push_back("--cpu-time");
+  if (repeat > 1) {
+    args.push_back("--repeat");
+    args.push_back(std::to_string(repeat));
+  }
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -171,7 +187,7 @@ Status runApproach(int which, const std::string& binary, const char* dir, const 
   if (pid < 0) return Status::error(Errc::Io, "fork: %s", std::strerror(errno));
   if (pid == 0) {
     ::close(fds[0]);
-    if (which < 3) ::_exit(detectInto(fds[1], dir, config, which, wall));
+    if (which < 3) ::_exit(detectInto(fds[1], dir, config, which, wall, repeat));
     ::dup2(fds[1], STDOUT_FILENO);
     ::close(fds[1]);
     ::execv(binary.c_str(), argv.data());
@@ -340,6 +356,7 @@ int runCompare(int argc, char** argv) {
   const char* configPath = nullptr;
   std::string peerPath;
   bool noPeers = false, json = false, wall = false;
+  int repeat = 1;
   double minRange = 0, maxRange = 1e9;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
@@ -353,6 +370,16 @@ int runCompare(int argc, char** argv) {
       wall = true;
     } else if (std::strcmp(a, "--no-peers") == 0) {
       noPeers = true;
+    } else if (std::strcmp(a, "--repeat") == 0) {
+      char* end = nullptr;
+      const long v = i + 1 < argc ? std::strtol(argv[i + 1], &end, 10) : 0;
+      if (i + 1 >= argc || end == argv[i + 1] || *end != '\0' || v < 1 || v > 20) {
+        std::fprintf(stderr, "cuboid compare: --repeat \"%s\": expected a number in 1..20\n\n%s",
+                     i + 1 < argc ? argv[i + 1] : "", kUsage);
+        return kExitUsage;
+      }
+      repeat = static_cast<int>(v);
+      ++i;
     } else if (std::strcmp(a, "--range") == 0) {
       if (i + 1 >= argc || !parseDistanceRange(argv[i + 1], &minRange, &maxRange)) {
         std::fprintf(stderr, "cuboid compare: --range \"%s\": expected MIN:MAX metres, MIN < MAX\n\n%s",
@@ -429,7 +456,7 @@ int runCompare(int argc, char** argv) {
       std::fprintf(stderr, "cuboid compare: %s on %s\n", a.name.c_str(), dir.c_str());
       std::vector<io::ParsedFrame> frames;
       const Status s =
-          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config, configPath, wall, &frames, &a.memBytes);
+          runApproach(static_cast<int>(k), peerPath, dir.c_str(), config, configPath, wall, repeat, &frames, &a.memBytes);
       if (!s.isOk()) {
         // A recording that cannot be read stops the run; a failing peer only loses its row.
         if (k < 3) {
@@ -450,7 +477,9 @@ int runCompare(int argc, char** argv) {
     printJson(rows, rows[3], recordings, wall);
   else
     printTable(rows, rows[3]);
-  if (!json) std::printf("times: %s ms per frame, one core each\n", wall ? "wall-clock" : "process CPU");
+  if (!json)
+    std::printf("times: %s ms per frame, one core each%s\n", wall ? "wall-clock" : "process CPU",
+                repeat > 1 ? (", the fastest of " + std::to_string(repeat) + " runs of each frame").c_str() : "");
   return kExitOk;
 }
 

@@ -104,6 +104,46 @@ TEST(Compare, FailingPeerIsReportedNotInvented) {
   EXPECT_NE(r.out.find("no speed ratio"), std::string::npos) << r.out;
 }
 
+TEST(Compare, RepeatOutOfRangeIsUsageError) {
+  for (const char* bad : {"0", "21", "3x", "-1"}) {
+    const auto r = compare(tinyRecording() + " --no-peers --repeat " + bad, "cmp-rep");
+    EXPECT_EQ(r.exitCode, 2) << bad;
+    EXPECT_NE(r.err.find("--repeat \"" + std::string(bad) + "\""), std::string::npos) << r.err;
+  }
+}
+
+// Repeated frames are timed by the fastest run; what is scored is the same as without.
+TEST(Compare, RepeatTimesAgainButScoresTheSame) {
+  const auto once = compare(tinyRecording() + " --no-peers", "cmp-rep1");
+  const auto thrice = compare(tinyRecording() + " --no-peers --repeat 3", "cmp-rep3");
+  ASSERT_EQ(once.exitCode, 0) << once.err;
+  ASSERT_EQ(thrice.exitCode, 0) << thrice.err;
+  EXPECT_NE(thrice.out.find("the fastest of 3 runs of each frame"), std::string::npos) << thrice.out;
+  // The first six columns (frames .. recall, centre error) of every approach row agree.
+  for (const char* name : {"\nours ", "\ncolor-only ", "\ndepth-only "}) {
+    const std::size_t a = once.out.find(name), b = thrice.out.find(name);
+    ASSERT_NE(a, std::string::npos) << once.out;
+    ASSERT_NE(b, std::string::npos) << thrice.out;
+    char rowA[256] = {}, rowB[256] = {};
+    double msA = 0, msB = 0;
+    char headA[128] = {}, headB[128] = {};
+    ASSERT_EQ(std::sscanf(once.out.c_str() + a, "\n%255[^\n]", rowA), 1);
+    ASSERT_EQ(std::sscanf(thrice.out.c_str() + b, "\n%255[^\n]", rowB), 1);
+    // Everything up to the centre error (the 7th field), then the median ms.
+    int fields = 0;
+    std::size_t cut = 0;
+    for (std::size_t i = 0; rowA[i] != 0 && fields < 7; ++i)
+      if (rowA[i] != ' ' && (i == 0 || rowA[i - 1] == ' ') && ++fields == 7) cut = i;
+    while (rowA[cut] != 0 && rowA[cut] != ' ') ++cut;
+    std::snprintf(headA, sizeof headA, "%.*s", static_cast<int>(cut), rowA);
+    std::snprintf(headB, sizeof headB, "%.*s", static_cast<int>(cut), rowB);
+    EXPECT_STREQ(headA, headB) << name;
+    EXPECT_EQ(std::sscanf(rowA + cut, "%lf", &msA), 1);
+    EXPECT_EQ(std::sscanf(rowB + cut, "%lf", &msB), 1);
+    EXPECT_GT(msB, 0.0) << name;
+  }
+}
+
 TEST(Compare, TableWithoutPeerSaysSo) {
   const auto r = compare(tinyRecording() + " --no-peers", "cmp-run");
   ASSERT_EQ(r.exitCode, 0) << r.err;

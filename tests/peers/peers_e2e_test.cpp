@@ -69,6 +69,22 @@ TEST(Peers, ArgumentErrors) {
   EXPECT_NE(missing.err.find("/nonexistent/rec"), std::string::npos) << missing.err;
 }
 
+// --repeat N times each frame N times and reports the first run's detections.
+TEST(Peers, RepeatReportsTheFirstRunsDetections) {
+  EXPECT_EQ(peers(tiny().dir + " --repeat 0", "peers-rep0").exitCode, 2);
+  EXPECT_EQ(peers(tiny().dir + " --repeat 21", "peers-rep21").exitCode, 2);
+  const auto r = peers(tiny().dir + " --cpu-time --repeat 3", "peers-rep3");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto parsed = io::parseDetectionJsonl(ByteSpan(reinterpret_cast<const unsigned char*>(r.out.data()), r.out.size()));
+  ASSERT_TRUE(parsed.isOk()) << parsed.status().message();
+  ASSERT_EQ(parsed.value().size(), 2u);
+  for (const io::ParsedFrame& pf : parsed.value()) {
+    EXPECT_TRUE(std::isfinite(pf.ms) && pf.ms > 0) << pf.ms;
+    ASSERT_EQ(pf.detections.size(), 1u) << r.out;
+    EXPECT_EQ(pf.detections[0].color, "red");
+  }
+}
+
 TEST(Peers, CompareRunsThePeerAndGivesRatios) {
   const auto r = test::runCommand(test::emulatorPrefix() + test::cuboidBinary() + " compare " + tiny().dir +
                                       " --peers " + CUBOID_PEERS_BINARY,
