@@ -7,7 +7,7 @@
 #   BUILD=build        build directory (configured with -DCUBOID_BUILD_PEERS=ON if needed)
 #   OUT=$BUILD/compare-report   generated sets and raw JSON (never committed)
 #   FRAMES=20  SEED=2026        frames per synthetic set and the synth seed
-#   SCENES="easy medium hard distractors close far"
+#   SCENES="easy medium hard distractors close far magnets"
 #   RANGE=0.3:6                 the bricks the tables require (issue 5's working range, as
 #                               `cuboid eval --range`); the distance plot uses every brick
 #   REALDATA=<shared>/realdata  the real negatives (../shared/realdata beside the source tree,
@@ -31,7 +31,7 @@ BUILD=${BUILD:-$ROOT/build}
 OUT=${OUT:-$BUILD/compare-report}
 FRAMES=${FRAMES:-20}
 SEED=${SEED:-2026}
-SCENES=${SCENES:-"easy medium hard distractors close far"}
+SCENES=${SCENES:-"easy medium hard distractors close far magnets"}
 RANGE=${RANGE:-0.3:6}
 RUNS=${RUNS:-3}
 REPEAT=${REPEAT:-3}
