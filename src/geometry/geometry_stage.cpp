@@ -684,7 +684,7 @@ void GeometryStage::joinPieces(const RoiRequest& request, const ClassDims& dims,
       }
       if (gap2 > maxGap2 || !plateBetween(a, b, dims, n)) continue;
       const std::size_t na = a.end - a.begin, nb = b.end - b.begin;
-      order_.resize(tail + na + nb);  // capacity 2 x maxRoiPoints >= clusters + one pair
+      if (!order_.resize(tail + na + nb)) break;  // capacity 2 x maxRoiPoints >= clusters + one pair
       std::uint32_t* const dst = order_.data() + tail;
       std::copy(order_.data() + a.begin, order_.data() + a.end, dst);
       std::copy(order_.data() + b.begin, order_.data() + b.end, dst + na);
