@@ -75,7 +75,8 @@ private:
   // Step 2b: a plate across a top's whole width in another colour (a white magnet plate,
   // ../shared/BRICKS.md) cuts the top's colour region in two, and each half's box holds
   // only half a top. Two unconfirmed candidates of one class, each of whose boxes held a
-  // top-height cluster shorter than the brick, and whose boxes are at most the smaller
+  // top-height cluster with a side shorter than the brick's or cut by the box's border
+  // (GeometryStage::lastRoiHadUndersizedTop), and whose boxes are at most the smaller
   // box's longer side apart, are verified once more as one box (the geometry then rejoins
   // the halves, GeometryStage step 10f). Each candidate leads at most one such attempt,
   // with the first near partner after it, so a frame costs at most one extra verification
@@ -133,7 +134,7 @@ private:
   GeometryStage geometry_;
   FixedVector<Detection> roiTops_;
   FixedVector<std::int32_t> unconfirmed_;  // candidates not confirmed (-1 once joined)
-  FixedVector<std::uint8_t> piece_;        // ... whose box held a top shorter than its brick
+  FixedVector<std::uint8_t> piece_;        // ... whose box held an undersized or cut top
 };
 
 }  // namespace
