@@ -23,7 +23,7 @@ constexpr int kMaxFrames = 100000;  // six-digit frame numbers (../shared/RECORD
 void printSynthUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: cuboid synth --scene NAME --frames N --seed S --out DIR [--first K] [--subpixel PX]\n"
-               "                    [--force]\n"
+               "                    [--white-plates FRAC] [--force]\n"
                "\n"
                "Renders a synthetic D435-like recording (../shared/RECORDING.md): camera.json,\n"
                "NNNNNN.color.ppm (640x360), NNNNNN.depth.pgm (848x480 Z16, 1 mm) and truth.jsonl.\n"
@@ -38,6 +38,8 @@ void printSynthUsage(std::FILE* out) {
                "  --first K     number of the first frame (default 0)\n"
                "  --subpixel PX stereo matching RMS in pixels, 0..1 (default 0.08, what\n"
                "                geometry.noiseRmsAt1mM describes; 0.16 doubles the depth noise)\n"
+               "  --white-plates FRAC  every brick carries a magnet plate, and this share of\n"
+               "                them (0..1) are white and as wide as the brick (BRICKS.md)\n"
                "  --force       write into a non-empty DIR: its camera.json, truth.jsonl and\n"
                "                NNNNNN.color.ppm/.depth.pgm files are removed first\n"
                "\n"
@@ -106,7 +108,8 @@ int runSynth(int argc, char** argv) {
   const char* outDir = nullptr;
   std::uint64_t frames = 0, seed = 0, first = 0;
   bool haveFrames = false, haveSeed = false, force = false;
-  double subpixel = -1;  // < 0: the scene's own
+  double subpixel = -1;     // < 0: the scene's own
+  double whitePlates = -1;  // < 0: the scene's own
   // Options may come in any order; each value-taking option consumes the next argument.
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
@@ -120,7 +123,8 @@ int runSynth(int argc, char** argv) {
     }
     const bool takesValue = std::strcmp(arg, "--scene") == 0 || std::strcmp(arg, "--frames") == 0 ||
                             std::strcmp(arg, "--seed") == 0 || std::strcmp(arg, "--out") == 0 ||
-                            std::strcmp(arg, "--first") == 0 || std::strcmp(arg, "--subpixel") == 0;
+                            std::strcmp(arg, "--first") == 0 || std::strcmp(arg, "--subpixel") == 0 ||
+                            std::strcmp(arg, "--white-plates") == 0;
     if (!takesValue) {
       std::fprintf(stderr, "cuboid synth: unknown option \"%s\" (see cuboid synth --help)\n", arg);
       return kExitUsage;
@@ -146,14 +150,15 @@ int runSynth(int argc, char** argv) {
         return kExitUsage;
       }
       haveSeed = true;
-    } else if (std::strcmp(arg, "--subpixel") == 0) {
+    } else if (std::strcmp(arg, "--subpixel") == 0 || std::strcmp(arg, "--white-plates") == 0) {
       char* end = nullptr;
       errno = 0;
-      subpixel = std::strtod(value, &end);
-      if (errno != 0 || end == value || *end != '\0' || !(subpixel >= 0 && subpixel <= 1)) {
-        std::fprintf(stderr, "cuboid synth: --subpixel \"%s\" is not a number in 0..1\n", value);
+      const double v = std::strtod(value, &end);
+      if (errno != 0 || end == value || *end != '\0' || !(v >= 0 && v <= 1)) {
+        std::fprintf(stderr, "cuboid synth: %s \"%s\" is not a number in 0..1\n", arg, value);
         return kExitUsage;
       }
+      (arg[2] == 's' ? subpixel : whitePlates) = v;
     } else {
       if (!parseUnsigned(value, kMaxFrames - 1, &first)) {
         std::fprintf(stderr, "cuboid synth: --first \"%s\" is not a number in 0..%d\n", value, kMaxFrames - 1);
@@ -212,6 +217,10 @@ int runSynth(int argc, char** argv) {
   // each frame's pair and its truth line). The images are sized once and reused.
   synth::SceneSpec chosen = *spec;
   if (subpixel >= 0) chosen.subpixel = subpixel;
+  if (whitePlates >= 0) {
+    chosen.magnetProb = 1.0;
+    chosen.whitePlateProb = whitePlates;
+  }
   synth::SceneGenerator generator(chosen, seed);
   Result<std::unique_ptr<RecordingWriter>> writer = RecordingWriter::create(posixSys(), dir.c_str(), generator.calibration());
   if (!writer.isOk()) {

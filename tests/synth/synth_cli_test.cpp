@@ -60,6 +60,17 @@ TEST(SynthCli, SubpixelChangesOnlyTheDepthNoise) {
   EXPECT_EQ(readFile(base + "/a/truth.jsonl"), readFile(base + "/c/truth.jsonl"));
 }
 
+// --white-plates gives every brick a plate, white for the given share: the same scene as
+// the built-in magnets scene when its spec says the same (medium, 0.7).
+TEST(SynthCli, WhitePlatesMakeTheMagnetsScene) {
+  const std::string base = test::makeTempDir("synth-white");
+  ASSERT_EQ(runCuboid("synth --scene magnets --frames 1 --seed 4 --out " + base + "/a"), 0);
+  ASSERT_EQ(runCuboid("synth --scene medium --frames 1 --seed 4 --white-plates 0.7 --out " + base + "/b"), 0);
+  ASSERT_EQ(runCuboid("synth --scene medium --frames 1 --seed 4 --out " + base + "/c"), 0);
+  EXPECT_EQ(readFile(base + "/a/000000.color.ppm"), readFile(base + "/b/000000.color.ppm"));
+  EXPECT_NE(readFile(base + "/a/000000.color.ppm"), readFile(base + "/c/000000.color.ppm"));
+}
+
 TEST(SynthCli, UsageErrorsExitTwoAndNameTheProblem) {
   const std::string dir = test::makeTempDir("synth-usage") + "/out";
   std::string err;
@@ -73,6 +84,8 @@ TEST(SynthCli, UsageErrorsExitTwoAndNameTheProblem) {
   EXPECT_NE(err.find("--subpixel \"1.5\""), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 1 --seed 1 --subpixel 0.1x --out " + dir, &err), 2);
   EXPECT_NE(err.find("--subpixel \"0.1x\""), std::string::npos) << err;
+  EXPECT_EQ(runCuboid("synth --scene easy --frames 1 --seed 1 --white-plates -0.5 --out " + dir, &err), 2);
+  EXPECT_NE(err.find("--white-plates \"-0.5\""), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 2 --seed -4 --out " + dir, &err), 2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   EXPECT_EQ(runCuboid("synth --scene easy --frames 2 --seed 1 --out", &err), 2);
