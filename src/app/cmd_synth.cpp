@@ -158,7 +158,7 @@ int runSynth(int argc, char** argv) {
         std::fprintf(stderr, "cuboid synth: %s \"%s\" is not a number in 0..1\n", arg, value);
         return kExitUsage;
       }
-      (arg[2] == 's' ? subpixel : whitePlates) = v;
+      (std::strcmp(arg, "--subpixel") == 0 ? subpixel : whitePlates) = v;
     } else {
       if (!parseUnsigned(value, kMaxFrames - 1, &first)) {
         std::fprintf(stderr, "cuboid synth: --first \"%s\" is not a number in 0..%d\n", value, kMaxFrames - 1);

@@ -23,7 +23,6 @@ public:
     CUBOID_TRY(geometry_.configure(config_, calib_));
     roiTops_.init(static_cast<std::size_t>(config_.capacities.maxClusters));
     unconfirmed_.init(static_cast<std::size_t>(config_.capacities.maxCandidates));
-    piece_.init(static_cast<std::size_t>(config_.capacities.maxCandidates));
     return Status::ok();
   }
 
@@ -43,15 +42,13 @@ public:
     if (!candidates.empty()) {
       geometry_.beginFrame(frame.depth, stats_);
       unconfirmed_.clear();
-      piece_.clear();
       for (std::size_t i = 0; i < candidates.size(); ++i) {
         if (verify(candidates[i].classId, candidates[i].roi, frame)) continue;
-        unconfirmed_.push(static_cast<std::int32_t>(i));
-        piece_.push(geometry_.lastRoiHadUndersizedTop() ? 1 : 0);
+        unconfirmed_.push(Unconfirmed{&candidates[i], geometry_.lastRoiHadUndersizedTop()});
       }
-      joinCandidates(candidates, frame);
-      for (const std::int32_t i : unconfirmed_) {
-        if (i >= 0) addRegion(candidates[static_cast<std::size_t>(i)].classId, candidates[static_cast<std::size_t>(i)].bbox);
+      joinCandidates(frame);
+      for (const Unconfirmed& u : unconfirmed_) {
+        if (u.candidate != nullptr) addRegion(u.candidate->classId, u.candidate->bbox);
       }
     }
     stats_.stageMs[static_cast<int>(Stage::Geometry)] = msSince(t1);
@@ -81,22 +78,21 @@ private:
   // the halves, GeometryStage step 10f). Each candidate leads at most one such attempt,
   // with the first near partner after it, so a frame costs at most one extra verification
   // per candidate; a confirmed pair is no longer a region.
-  void joinCandidates(Span<const Candidate> candidates, const Frame& frame) {
+  void joinCandidates(const Frame& frame) {
     const std::size_t n = unconfirmed_.size();
     for (std::size_t a = 0; a < n; ++a) {
-      if (unconfirmed_[a] < 0 || piece_[a] == 0) continue;
-      const Candidate& ca = candidates[static_cast<std::size_t>(unconfirmed_[a])];
+      Unconfirmed& ua = unconfirmed_[a];
+      if (ua.candidate == nullptr || !ua.piece) continue;
+      const Candidate& ca = *ua.candidate;
       for (std::size_t b = a + 1; b < n; ++b) {
-        if (unconfirmed_[b] < 0 || piece_[b] == 0) continue;
-        const Candidate& cb = candidates[static_cast<std::size_t>(unconfirmed_[b])];
+        Unconfirmed& ub = unconfirmed_[b];
+        if (ub.candidate == nullptr || !ub.piece) continue;
+        const Candidate& cb = *ub.candidate;
         if (cb.classId != ca.classId || !boxesNear(ca.bbox, cb.bbox)) continue;
         const int roi[4] = {std::min(ca.roi[0], cb.roi[0]), std::min(ca.roi[1], cb.roi[1]),
                             std::max(ca.roi[2], cb.roi[2]), std::max(ca.roi[3], cb.roi[3])};
         stats_.add(Counter::JoinedCandidates);
-        if (verify(ca.classId, roi, frame)) {
-          unconfirmed_[a] = -1;
-          unconfirmed_[b] = -1;
-        }
+        if (verify(ca.classId, roi, frame)) ua.candidate = ub.candidate = nullptr;
         break;
       }
     }
@@ -133,8 +129,13 @@ private:
   ColorStage color_;
   GeometryStage geometry_;
   FixedVector<Detection> roiTops_;
-  FixedVector<std::int32_t> unconfirmed_;  // candidates not confirmed (-1 once joined)
-  FixedVector<std::uint8_t> piece_;        // ... whose box held an undersized or cut top
+  // A candidate not confirmed (nullptr once joined and confirmed), and whether its box held
+  // an undersized or cut top (GeometryStage::lastRoiHadUndersizedTop).
+  struct Unconfirmed {
+    const Candidate* candidate;
+    bool piece;
+  };
+  FixedVector<Unconfirmed> unconfirmed_;
 };
 
 }  // namespace
