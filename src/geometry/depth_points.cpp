@@ -3,6 +3,7 @@
 #include "geometry/depth_points.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace cuboid {
 namespace {
@@ -13,37 +14,64 @@ struct ColorProjection {
   float fx, fy, ppx, ppy;
   float k[5];
   bool pinhole;
-  void apply(float x, float y, float z, float* cu, float* cv) const {
-    if (!(z > 0)) {
-      *cu = std::nanf("");
-      *cv = std::nanf("");
-      return;
-    }
+  // The projection of a point in front of the camera (z > 0), for one float or for a vector
+  // of four (mapRow): the same operations in the same order, so the same bits lane by lane.
+  template <typename T>
+  void project(T x, T y, T z, T* cu, T* cv) const {
     // Normalised coordinates, then Brown-Conrady (OpenCV coefficient order k1 k2 p1 p2 k3,
     // as librealsense's rs2_distortion), then the colour intrinsics.
-    float xn = x / z, yn = y / z;
+    T xn = x / z, yn = y / z;
     if (!pinhole) {
-      const float r2 = xn * xn + yn * yn;
-      const float radial = 1 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
-      const float xd = xn * radial + 2 * k[2] * xn * yn + k[3] * (r2 + 2 * xn * xn);
-      const float yd = yn * radial + k[2] * (r2 + 2 * yn * yn) + 2 * k[3] * xn * yn;
+      const T r2 = xn * xn + yn * yn;
+      const T radial = 1.0f + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+      const T xd = xn * radial + 2.0f * k[2] * xn * yn + k[3] * (r2 + 2.0f * xn * xn);
+      const T yd = yn * radial + k[2] * (r2 + 2.0f * yn * yn) + 2.0f * k[3] * xn * yn;
       xn = xd;
       yn = yd;
     }
     *cu = xn * fx + ppx;
     *cv = yn * fy + ppy;
   }
-};
-
-// Depth frame -> colour frame (R p + t): the first half of depthPointToColor.
-struct RigidTransform {
-  float r[9], t[3];
-  void apply(const Point3f& p, float* x, float* y, float* z) const {
-    *x = r[0] * p.x + r[1] * p.y + r[2] * p.z + t[0];
-    *y = r[3] * p.x + r[4] * p.y + r[5] * p.z + t[1];
-    *z = r[6] * p.x + r[7] * p.y + r[8] * p.z + t[2];
+  void apply(float x, float y, float z, float* cu, float* cv) const {
+    if (!(z > 0)) {
+      *cu = std::nanf("");
+      *cv = std::nanf("");
+      return;
+    }
+    project(x, y, z, cu, cv);
   }
 };
+
+// Depth frame -> colour frame (R p + t): the first half of depthPointToColor, for one float
+// or a vector of four.
+struct RigidTransform {
+  float r[9], t[3];
+  template <typename T>
+  void apply(T px, T py, T pz, T* x, T* y, T* z) const {
+    *x = r[0] * px + r[1] * py + r[2] * pz + t[0];
+    *y = r[3] * px + r[4] * py + r[5] * pz + t[1];
+    *z = r[6] * px + r[7] * py + r[8] * pz + t[2];
+  }
+  void apply(const Point3f& p, float* x, float* y, float* z) const { apply(p.x, p.y, p.z, x, y, z); }
+};
+
+// Four floats in one register (GCC/Clang vector extension: SSE on x86-64, NEON on aarch64).
+// Element-wise + - * / are the IEEE single-precision operations of the scalar code, and
+// -ffp-contract=off keeps them unfused, so a lane holds exactly the scalar result.
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = std::int32_t __attribute__((vector_size(16)));
+using UInt16x4 = std::uint16_t __attribute__((vector_size(8)));
+
+// Lane-wise mask ? a : b for a mask of all-ones / all-zeros lanes (a vector comparison).
+inline Float4 select(Int4 mask, Float4 a, Float4 b) {
+  Int4 ia, ib;
+  std::memcpy(&ia, &a, sizeof ia);
+  std::memcpy(&ib, &b, sizeof ib);
+  const Int4 r = (ia & mask) | (ib & ~mask);
+  Float4 out;
+  std::memcpy(&out, &r, sizeof out);
+  return out;
+}
 
 }  // namespace
 
@@ -123,14 +151,22 @@ void DepthRegistration::deprojectRow(const std::uint16_t* row, int v, int u0, in
   }
 }
 
-void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts,
-                               float* cu, float* cv) const {
+void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stride, int count,
+                               const RowOut& out) const {
+  float* const ox = out.x;
+  float* const oy = out.y;
+  float* const oz = out.z;
+  float* const cu = out.cu;
+  float* const cv = out.cv;
   if (!depthPinhole_ || colTerm_.empty()) {
     for (int k = 0; k < count; ++k) {
       const int u = u0 + k * stride;
       if (row[u] == 0) continue;
-      pts[k] = deprojectDepth(u, v, row[u]);
-      depthPointToColor(pts[k], &cu[k], &cv[k]);
+      const Point3f p = deprojectDepth(u, v, row[u]);
+      ox[k] = p.x;
+      oy[k] = p.y;
+      oz[k] = p.z;
+      depthPointToColor(p, &cu[k], &cv[k]);
     }
     return;
   }
@@ -139,30 +175,85 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
   const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
   const float* colTerm = colTerm_.data();
-  // One loop for both extrinsics; `toColor` moves a depth point into the colour frame.
+  // One loop for both extrinsics; `toColor` moves a depth point (one float or four) into
+  // the colour frame. Four pixels a step: their raw values and column terms are gathered,
+  // the arithmetic runs on Float4, and each lane of non-zero depth is stored; lanes of zero
+  // depth take z = 1 in the projection (never stored) so that no lane divides by zero. The
+  // remaining pixels take the scalar path, the same operations one float at a time.
   auto mapAll = [&](auto toColor) {
-    for (int k = 0; k < count; ++k) {
+    int k = 0;
+    for (; k + 4 <= count; k += 4) {
+      const int uk = u0 + k * stride;
+      UInt16x4 raw;
+      Float4 col;
+      if (stride == 1) {
+        std::memcpy(&raw, row + uk, sizeof raw);
+        std::memcpy(&col, colTerm + uk, sizeof col);
+      } else {
+        for (int i = 0; i < 4; ++i) {
+          raw[i] = row[uk + i * stride];
+          col[i] = colTerm[uk + i * stride];
+        }
+      }
+      std::uint64_t rawBits = 0;
+      std::memcpy(&rawBits, &raw, sizeof rawBits);
+      if (rawBits == 0) continue;
+      const Float4 z = __builtin_convertvector(raw, Float4) * scale;
+      const Float4 px = col * z, py = rowTerm * z;
+      Float4 x, y, zc;
+      toColor(px, py, z, &x, &y, &zc);
+      // Lanes behind the colour camera (or of zero depth) project with z = 1 and then take
+      // ColorProjection::apply's NaN.
+      const Int4 front = zc > 0.0f;
+      const Float4 zSafe = select(front, zc, Float4{1.0f, 1.0f, 1.0f, 1.0f});
+      Float4 u4, v4;
+      proj.project(x, y, zSafe, &u4, &v4);
+      const Float4 nan4 = Float4{0, 0, 0, 0} + std::nanf("");
+      u4 = select(front, u4, nan4);
+      v4 = select(front, v4, nan4);
+      // No lane of zero depth (the classic has-zero-lane test on the four 16-bit values: a
+      // lane's top bit survives the subtraction and the mask only where the lane was 0).
+      if (((rawBits - 0x0001000100010001ull) & ~rawBits & 0x8000800080008000ull) == 0) {
+        std::memcpy(cu + k, &u4, sizeof u4);
+        std::memcpy(cv + k, &v4, sizeof v4);
+        std::memcpy(ox + k, &px, sizeof px);
+        std::memcpy(oy + k, &py, sizeof py);
+        std::memcpy(oz + k, &z, sizeof z);
+        continue;
+      }
+      for (int i = 0; i < 4; ++i) {
+        if (raw[i] == 0) continue;
+        ox[k + i] = px[i];
+        oy[k + i] = py[i];
+        oz[k + i] = z[i];
+        cu[k + i] = u4[i];
+        cv[k + i] = v4[i];
+      }
+    }
+    for (; k < count; ++k) {
       const int u = u0 + k * stride;
       if (row[u] == 0) continue;
       const float z = static_cast<float>(row[u]) * scale;
       const Point3f p{colTerm[u] * z, rowTerm * z, z};
-      pts[k] = p;
+      ox[k] = p.x;
+      oy[k] = p.y;
+      oz[k] = p.z;
       float x = 0, y = 0, zc = 0;
-      toColor(p, &x, &y, &zc);
+      toColor(p.x, p.y, p.z, &x, &y, &zc);
       proj.apply(x, y, zc, &cu[k], &cv[k]);
     }
   };
   if (identityExtrinsics_) {
     // R p + t for R = I, t = +0, exactly (see configure; deprojected points are finite).
-    mapAll([](const Point3f& p, float* x, float* y, float* zc) {
-      *x = p.x + 0.0f;
-      *y = p.y + 0.0f;
-      *zc = p.z + 0.0f;
+    mapAll([](auto px, auto py, auto pz, auto* x, auto* y, auto* zc) {
+      *x = px + 0.0f;
+      *y = py + 0.0f;
+      *zc = pz + 0.0f;
     });
     return;
   }
   const RigidTransform rt{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}};
-  mapAll([&rt](const Point3f& p, float* x, float* y, float* zc) { rt.apply(p, x, y, zc); });
+  mapAll([&rt](auto px, auto py, auto pz, auto* x, auto* y, auto* zc) { rt.apply(px, py, pz, x, y, zc); });
 }
 
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision

@@ -33,14 +33,23 @@ public:
   /// deprojectDepth for the pixels (u0 + k * stride, v), k < count, of depth image row `row`
   /// at once: pts[k] for every non-zero raw value (bit-identical), the others untouched.
   void deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts) const;
+  /// Where mapRow writes: entry k of each array is pixel k of the row (structure of arrays,
+  /// so four pixels are stored with one vector store per array).
+  struct RowOut {
+    float* x;
+    float* y;
+    float* z;
+    float* cu;
+    float* cv;
+  };
   /// One row of an ROI grid at once: the depth pixels (u0 + k * stride, v), k < count, of
-  /// depth image row `row`. For every k whose raw value is non-zero, pts[k] and (cu[k],
-  /// cv[k]) are bit for bit what deprojectDepth and depthPointToColor give for that pixel;
-  /// entries of zero depth are left as they were. Cheaper per pixel: the per-column and
-  /// per-row terms of the deprojection come from tables, the coefficients stay in registers,
-  /// and exactly identity extrinsics skip the rotation. The pixels must lie in the image.
-  void mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts, float* cu,
-              float* cv) const;
+  /// depth image row `row`. For every k whose raw value is non-zero, the point (x[k], y[k],
+  /// z[k]) and the colour pixel (cu[k], cv[k]) are bit for bit what deprojectDepth and
+  /// depthPointToColor give for that pixel; entries of zero depth are unspecified. Cheaper
+  /// per pixel: the per-column and per-row terms of the deprojection come from tables, four
+  /// pixels are mapped at a time in vector registers, and exactly identity extrinsics skip
+  /// the rotation. The pixels must lie in the image.
+  void mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, const RowOut& out) const;
   /// Colour pixel (u, v) seen at depth z (colour frame) -> depth pixel.
   void colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const;
 

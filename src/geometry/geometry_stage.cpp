@@ -113,6 +113,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   clusterer_.configure(roiCap);
   const auto depthWidth = static_cast<std::size_t>(calib.depth.width);
   rowPoints_.assign(depthWidth, Point3f{});
+  for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
   rowCu_.assign(depthWidth, 0.0f);
   rowCv_.assign(depthWidth, 0.0f);
 
@@ -415,19 +416,24 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     std::uint32_t* const cellOf = cellOf_.data();
     Point2f* const px = colorPx_.data();
     const float maxDepth = params_.maxDepthM;
+    float* const rx = rowX_.data();
+    float* const ry = rowY_.data();
+    float* const rz = rowZ_.data();
+    float* const rcu = rowCu_.data();
+    float* const rcv = rowCv_.data();
     for (int gy = 0; gy < gridH_; ++gy) {
       const int v = box.y0 + gy * stride;
       const std::uint16_t* row = depth.row(v);
       // The row's cells in one call: the same points and colour pixels as deprojectDepth and
       // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-      reg_.mapRow(row, v, box.x0, stride, gridW_, rowPoints_.data(), rowCu_.data(), rowCv_.data());
+      reg_.mapRow(row, v, box.x0, stride, gridW_, {rx, ry, rz, rcu, rcv});
       for (int gx = 0; gx < gridW_; ++gx) {
         const int u = box.x0 + gx * stride;
         if (nc == cellCap) break;
         std::int32_t cell = PointGrid::kNoDepth;
         if (row[u] != 0) {
-          const Point3f p = rowPoints_[static_cast<std::size_t>(gx)];
-          const float cu = rowCu_[static_cast<std::size_t>(gx)], cv = rowCv_[static_cast<std::size_t>(gx)];
+          const Point3f p{rx[gx], ry[gx], rz[gx]};
+          const float cu = rcu[gx], cv = rcv[gx];
           if (!inColorBox(cu, cv)) {
             cell = PointGrid::kOutside;
           } else if (p.z > 0 && p.z <= maxDepth && np < pointCap) {

@@ -183,7 +183,7 @@ private:
   // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
   // sized to the depth width in configure()).
   std::vector<Point3f> rowPoints_;
-  std::vector<float> rowCu_, rowCv_;
+  std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};
   FixedVector<Plane> planes_;

@@ -147,9 +147,9 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
     for (int v : {0, 17, 240, 479}) {
       for (int stride : {1, 3}) {
         const int u0 = 5, count = (848 - u0 + stride - 1) / stride;
-        std::vector<Point3f> pts(static_cast<std::size_t>(count));
-        std::vector<float> cu(static_cast<std::size_t>(count)), cv(static_cast<std::size_t>(count));
-        reg.mapRow(row.data(), v, u0, stride, count, pts.data(), cu.data(), cv.data());
+        const auto n = static_cast<std::size_t>(count);
+        std::vector<float> x(n), y(n), z(n), cu(n), cv(n);
+        reg.mapRow(row.data(), v, u0, stride, count, {x.data(), y.data(), z.data(), cu.data(), cv.data()});
         std::vector<Point3f> only(static_cast<std::size_t>(count));
         reg.deprojectRow(row.data(), v, u0, stride, count, only.data());
         for (int k = 0; k < count; ++k) {
@@ -159,9 +159,9 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
           float eu = 0, ev = 0;
           reg.depthPointToColor(p, &eu, &ev);
           const auto i = static_cast<std::size_t>(k);
-          ASSERT_EQ(bits(pts[i].x), bits(p.x)) << u << "," << v;
-          ASSERT_EQ(bits(pts[i].y), bits(p.y)) << u << "," << v;
-          ASSERT_EQ(bits(pts[i].z), bits(p.z)) << u << "," << v;
+          ASSERT_EQ(bits(x[i]), bits(p.x)) << u << "," << v;
+          ASSERT_EQ(bits(y[i]), bits(p.y)) << u << "," << v;
+          ASSERT_EQ(bits(z[i]), bits(p.z)) << u << "," << v;
           ASSERT_EQ(bits(only[i].x), bits(p.x)) << u << "," << v;
           ASSERT_EQ(bits(only[i].y), bits(p.y)) << u << "," << v;
           ASSERT_EQ(bits(only[i].z), bits(p.z)) << u << "," << v;
