@@ -563,6 +563,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // Sized once and written through a raw pointer, with the parameters in locals: the byte
   // stores may alias anything, which would reload every member each point.
   groups_.resize(n);
+  std::size_t candidates = 0;
   {
     std::uint8_t* const grp = groups_.data();
     float* const hs = heights_.data();
@@ -591,8 +592,13 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       if (group != 0 && useMap && !anyLabelNear(cmap, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
         group = 0;
       grp[i] = group;
+      candidates += group;
     }
   }
+  // Clusters are made of these points only, and step 10 tests none below minClusterPoints:
+  // with fewer in all, the ROI ends here as it would after steps 8 to 10 (a flat plate or a
+  // ground patch of a brick's colour, most of a distractor-heavy frame's ROIs).
+  if (candidates < static_cast<std::size_t>(params_.minClusterPoints)) return RoiOutcome::Rejected;
 
   // Step 8: Euclidean clustering on the grid. The neighbour distance grows with the
   // sample spacing (stride * z / f, up to 2.2x for slanted views) and the noise.
