@@ -344,17 +344,19 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     int coarse = 1;
     while ((w0 / coarse) * (h0 / coarse) > kProbeCells) ++coarse;
     float zLo = 1e9f, zHi = 0;
+    const int u0 = box.x0 + coarse / 2;
+    const int count = u0 <= box.x1 ? (box.x1 - u0) / coarse + 1 : 0;
+    const DepthRegistration::RowOut rowOut{rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()};
     for (int v = box.y0 + coarse / 2; v <= box.y1; v += coarse) {
       const std::uint16_t* row = depth.row(v);
-      for (int u = box.x0 + coarse / 2; u <= box.x1; u += coarse) {
-        if (row[u] == 0) continue;
-        const Point3f p = reg_.deprojectDepth(u, v, row[u]);
-        if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
-        float cu = 0, cv = 0;
-        reg_.depthPointToColor(p, &cu, &cv);
-        if (!inColorBox(cu, cv)) continue;
-        zLo = std::min(zLo, p.z);
-        zHi = std::max(zHi, p.z);
+      reg_.mapRow(row, v, u0, coarse, count, rowOut);  // deprojectDepth + depthPointToColor, bit for bit
+      for (int k = 0; k < count; ++k) {
+        if (row[u0 + k * coarse] == 0) continue;
+        const float z = rowOut.z[k];
+        if (!(z > 0) || z > params_.maxDepthM) continue;
+        if (!inColorBox(rowOut.cu[k], rowOut.cv[k])) continue;
+        zLo = std::min(zLo, z);
+        zHi = std::max(zHi, z);
       }
     }
     if (zHi > 0) {
