@@ -22,9 +22,10 @@ struct OrientedRect {
   float area() const { return lengthM * widthM; }
 };
 
-/// Convex hull (Andrew's monotone chain, 1979) of `points`, which it sorts in place. Writes
-/// the hull counter-clockwise into `hull` (needs points.size() + 1 entries) and returns
-/// its size; collinear points are dropped. 0 for empty input.
+/// Convex hull (Andrew's monotone chain, 1979) of `points`, which it reorders (every point
+/// stays in the span; the ones inside the polygon of the extreme points are not sorted).
+/// Writes the hull counter-clockwise into `hull` (needs points.size() + 1 entries) and
+/// returns its size; collinear points are dropped. 0 for empty input.
 std::size_t convexHull(Span<Point2f> points, Span<Point2f> hull);
 
 /// Area of a simple polygon (shoelace), m^2, positive for counter-clockwise order.
