@@ -281,11 +281,15 @@ PixelBox DepthRegistration::colorRoiToDepthBox(const int roi[4], float zMinM, fl
   const float zs[2] = {zMinM > 0.05f ? zMinM : 0.05f, zMaxM};
   float minU = 1e9f, minV = 1e9f, maxU = -1e9f, maxV = -1e9f;
   bool any = false;
-  for (float z : zs) {
-    for (float y : ys) {
-      for (float x : xs) {
-        float du = 0, dv = 0;
-        colorPixelToDepth(x, y, z, &du, &dv);
+  // colorPixelToDepth per point and depth, with each pixel's undistorted ray found once:
+  // deprojectPixel(u, v, z) is that ray's (x z, y z, z), so the points are the same bits.
+  for (float y : ys) {
+    for (float x : xs) {
+      const Eigen::Vector3f ray = deprojectPixel(calib_.color, x, y, 1.0f);
+      for (float z : zs) {
+        const Eigen::Vector3f c(ray.x() * z, ray.y() * z, z);
+        const Eigen::Vector2f px = projectPoint(calib_.depth, transformPoint(colorToDepth_, c));
+        const float du = px.x(), dv = px.y();
         if (!std::isfinite(du) || !std::isfinite(dv)) continue;
         any = true;
         minU = du < minU ? du : minU;
