@@ -4,6 +4,10 @@
 
 namespace cuboid {
 
+namespace {
+constexpr std::uint32_t kNoRoot = 0xFFFFFFFFu;  // no point index reaches it (capacity < 2^32)
+}  // namespace
+
 void GridClusterer::configure(std::size_t maxPoints) { parent_.init(maxPoints); }
 
 std::uint32_t GridClusterer::find(std::uint32_t i) {
@@ -46,6 +50,9 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
       const std::uint8_t group = groups[static_cast<std::size_t>(a)];
       const int dxLeft = -r > -gx ? -r : -gx;                // first dx inside the grid
       const int dxRight = r < w - 1 - gx ? r : w - 1 - gx;   // last dx inside the grid
+      // a's root, found at its first joinable neighbour and kept current across the unions
+      // below (it only changes when a's set joins one with a smaller root).
+      std::uint32_t ra = kNoRoot;
       for (int dy = 0; dy <= dyMax; ++dy) {
         const std::int32_t* const rowB = rowA + static_cast<std::size_t>(dy) * static_cast<std::size_t>(w);
         for (int dx = dy == 0 ? 1 : dxLeft; dx <= dxRight; ++dx) {
@@ -56,12 +63,16 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
           const float z = pa.z < pb.z ? pa.z : pb.z;
           const float tol = params.toleranceAt(z);
           if (!(ex * ex + ey * ey + ez * ez < tol * tol)) continue;  // also rejects NaN
-          const std::uint32_t ra = find(static_cast<std::uint32_t>(a));
+          if (ra == kNoRoot) ra = find(static_cast<std::uint32_t>(a));
           const std::uint32_t rb = find(static_cast<std::uint32_t>(b));
           // Union by smaller index: the root is each set's first point, which makes the
           // labelling below independent of the order of unions.
-          if (ra < rb) parent_[rb] = ra;
-          else if (rb < ra) parent_[ra] = rb;
+          if (ra < rb) {
+            parent_[rb] = ra;
+          } else if (rb < ra) {
+            parent_[ra] = rb;
+            ra = rb;
+          }
         }
       }
     }
