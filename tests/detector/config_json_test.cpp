@@ -35,6 +35,29 @@ TEST(ConfigJson, DocumentedDefaultFileIsTheBuiltInDefault) {
   EXPECT_EQ(writeConfigJson(parsed.value()), file);
 }
 
+TEST(ConfigJson, EveryKeyIsDocumented) {
+  // docs/CONFIG.md describes each key of the default file (as `key` in a table row).
+  std::ifstream def(test::sourceDir() + "/docs/default-config.json", std::ios::binary);
+  std::ifstream doc(test::sourceDir() + "/docs/CONFIG.md", std::ios::binary);
+  ASSERT_TRUE(def) << "docs/default-config.json is missing";
+  ASSERT_TRUE(doc) << "docs/CONFIG.md is missing";
+  std::stringstream a, b;
+  a << def.rdbuf();
+  b << doc.rdbuf();
+  const std::string file = a.str(), text = b.str();
+  int keys = 0;
+  for (std::size_t q = file.find('"'); q != std::string::npos; q = file.find('"', q + 1)) {
+    const std::size_t e = file.find('"', q + 1);
+    ASSERT_NE(e, std::string::npos);
+    const std::string word = file.substr(q + 1, e - q - 1);
+    q = e;
+    if (e + 1 >= file.size() || file[e + 1] != ':') continue;  // a value (a class name), not a key
+    ++keys;
+    EXPECT_NE(text.find("| `" + word + "` |"), std::string::npos) << "docs/CONFIG.md does not describe \"" << word << "\"";
+  }
+  EXPECT_GT(keys, 50);
+}
+
 TEST(ConfigJson, EmptyObjectIsTheDefault) {
   Result<Config> r = parseConfigJson(bytes("{}"));
   ASSERT_TRUE(r.isOk()) << r.status().message();
