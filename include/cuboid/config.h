@@ -64,6 +64,8 @@ struct GeometryParams {
   float heightToleranceM = 0.03f;   ///< top face may sit this much below k*h (foam, uneven ground)
   float sizeToleranceFrac = 0.20f;  ///< allowed relative error of measured length and width
   float sizeToleranceM = 0.03f;     ///< ... plus this absolute error (edges, registration)
+  float maxCentreShiftM = 0.05f;    ///< a top shorter than its class by d may be partly hidden,
+                                    ///< its centre d/2 off: d at most 2x this (+ noise)
   float areaToleranceFrac = 0.35f;  ///< allowed relative error of the outline area vs L x W
   float maxTiltRad = 0.26f;         ///< top face / ROI ground vs ground: max angle (15 deg)
   float groundMatchM = 0.06f;       ///< local ground searched this far (+ noise) from the frame ground

@@ -89,6 +89,7 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("geometry.heightToleranceM", geometry.heightToleranceM, 0, 1));
   CUBOID_TRY(checkRange("geometry.sizeToleranceFrac", geometry.sizeToleranceFrac, 0, 1));
   CUBOID_TRY(checkRange("geometry.sizeToleranceM", geometry.sizeToleranceM, 0, 1));
+  CUBOID_TRY(checkRange("geometry.maxCentreShiftM", geometry.maxCentreShiftM, 0, 10));
   CUBOID_TRY(checkRange("geometry.areaToleranceFrac", geometry.areaToleranceFrac, 0, 10));
   CUBOID_TRY(checkRange("geometry.maxTiltRad", geometry.maxTiltRad, 0.001, 1.2));
   CUBOID_TRY(checkRange("geometry.groundMatchM", geometry.groundMatchM, 0.001, 1));

@@ -978,9 +978,16 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // (g is already in the measurement; adding it here again would only widen the gate.)
   const float tolL = tightL * (params_.sizeToleranceFrac * dims.lengthM + params_.sizeToleranceM);
   const float tolW = tightW * (params_.sizeToleranceFrac * dims.widthM + params_.sizeToleranceM);
+  // A side shorter than the class's is either a smaller brick or a top partly hidden (under
+  // a brick stacked across it, behind a taller one), and then its outline's centre is off
+  // by half the shortfall. The relative tolerance alone admits that for a long class (an
+  // orange top 0.35 m short, 17 cm off), so a side may fall short by at most twice
+  // maxCentreShiftM, plus one sigma for the noise of the quantile extents (as above).
+  const float shortL = std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
+  const float shortW = std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
   const bool allowSplit = kind == ClusterKind::Whole && params_.maxSplitBricks > 1;
-  if (!haveRect || lengthM < dims.lengthM - tolL || lengthM > dims.lengthM + tolL + inflateL ||
-      widthM < dims.widthM - tolW || widthM > dims.widthM + tolW + inflateW) {
+  if (!haveRect || lengthM < dims.lengthM - shortL || lengthM > dims.lengthM + tolL + inflateL ||
+      widthM < dims.widthM - shortW || widthM > dims.widthM + tolW + inflateW) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering
     // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
     // cluster is cut into that many equal strips, and each strip must pass every test on
@@ -1031,7 +1038,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     }
     // A top-height cluster with a side shorter than the brick's may be one piece of a top
     // cut by a plate (for a red brick the pieces are a width long and under half a width wide).
-    if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - tolL || widthM < dims.widthM - tolW))
+    if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - shortL || widthM < dims.widthM - shortW))
       undersizedTop_ = true;
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Size);

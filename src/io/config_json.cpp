@@ -49,6 +49,7 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Float, heightToleranceM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, sizeToleranceFrac),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, sizeToleranceM),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, maxCentreShiftM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, areaToleranceFrac),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxTiltRad),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, groundMatchM),

@@ -30,6 +30,9 @@ TEST(Config, OutOfRangeValueNamesTheKey) {
   c = Config::defaults();
   c.capacities.maxCandidates = 0;
   EXPECT_TRUE(mentions(c.validate(), "capacities.maxCandidates"));
+  c = Config::defaults();
+  c.geometry.maxCentreShiftM = -0.01f;
+  EXPECT_TRUE(mentions(c.validate(), "geometry.maxCentreShiftM"));
 }
 
 TEST(Config, DuplicateAndEmptyClassesRejected) {

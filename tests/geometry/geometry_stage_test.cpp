@@ -693,6 +693,41 @@ TEST(GeometryStage, DepthBoxIsNarrowedToTheDepthsSeen) {
                                                              << used.x0 << ".." << used.x1;
 }
 
+// A red brick stacked across one end of a blue one hides 0.25 m of the blue top: what is
+// seen is 0.95 m long, within the size tolerance of 1.2 m (20% + 3 cm), but its centre is
+// 12.5 cm off. A side may fall short by at most 2 x maxCentreShiftM plus one sigma, so it is
+// not confirmed; uncovered, the same brick is.
+TEST(GeometryStage, PartlyHiddenLongTopIsNotConfirmed) {
+  int offCentre = 0;
+  for (int k = 0; k < 3; ++k) {
+    SynthBox blue;
+    blue.classId = 2;
+    blue.lengthM = 1.2f;
+    blue.yawRad = 0.1f + 0.2f * static_cast<float>(k);
+    SynthScene open = sceneWithBrick(2.0f, 1.0f, blue);
+    open.seed = static_cast<std::uint64_t>(40 + k);
+    SynthScene covered = open;
+    SynthBox red;
+    red.baseM = 0.2f;
+    red.yawRad = blue.yawRad + 1.5707963f;
+    red.a = blue.a + 0.45f * std::cos(blue.yawRad);
+    red.b = covered.boxes[0].b + 0.45f * std::sin(blue.yawRad);
+    covered.boxes.push_back(red);
+    ASSERT_TRUE(fullyInColour(open, 0));
+    const RoiRun seen = runScene(open, 0, -1, true);
+    ASSERT_EQ(seen.outcome, RoiOutcome::Confirmed) << "yaw " << blue.yawRad;
+    const RoiRun hidden = runScene(covered, 0, -1, true);
+    for (const Detection& d : hidden.detections)
+      EXPECT_LT(distance(d.centerM, covered.topCenter(0)), 0.05f) << "yaw " << blue.yawRad << " length " << d.sizeM[0];
+    // Without the limit the relative tolerance alone passes it, off by more than 10 cm.
+    Config loose = Config::defaults();
+    loose.geometry.maxCentreShiftM = 10;
+    for (const Detection& d : runScene(covered, 0, -1, true, loose).detections)
+      offCentre += distance(d.centerM, covered.topCenter(0)) > 0.1f;
+  }
+  EXPECT_GE(offCentre, 2);
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
