@@ -16,6 +16,19 @@ constexpr long kProbeCells = 256;
 // A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
 // this many sigma outside the edge (solved numerically for side/sigma around 10).
 constexpr float kEdgeBlurSigmas = 0.9f;
+// The median of N(0, 1) cut below at a, for a = -3, -2.75, ..., 0: Phi^-1((1 + Phi(a)) / 2).
+// Tabulated (linear between), so that no libm function enters the decision it feeds.
+constexpr float kCutMedian[13] = {0.0017f, 0.0037f, 0.0078f, 0.0153f, 0.0285f, 0.0502f, 0.0838f,
+                                  0.1328f, 0.2002f, 0.2880f, 0.3969f, 0.5263f, 0.6745f};
+
+float cutMedian(float a) {
+  if (!(a > -3.0f)) return 0.0f;
+  if (a >= 0.0f) return kCutMedian[12];
+  const float t = (a + 3.0f) * 4.0f;
+  const int i = std::min(11, static_cast<int>(t));
+  const float f = t - static_cast<float>(i);
+  return kCutMedian[i] + f * (kCutMedian[i + 1] - kCutMedian[i]);
+}
 
 std::uint64_t mixSeed(std::uint64_t seed, std::uint64_t salt) {
   SplitMix64 g(seed ^ (salt * 0x9E3779B97F4A7C15ULL));
@@ -963,6 +976,41 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
     return false;
+  }
+  // Step 10b': the same upper limit on the top's own points. The side faces in the cluster
+  // pull its median down, so a box taller than a brick (the 0.25 m cube, 5 cm higher, at
+  // 3.5-5 m) passes above. The side faces are vertical, so in the ground plane they lie on
+  // the outline, and a side point that noise moved up moved towards the camera, i.e. out
+  // of the outline: the inner half of the rectangle (along both axes) holds top points, and
+  // only those that noise moved down. Their median is that of the top's noise cut below at
+  // the band's lower end (the level's, and half a brick for the first level), which lies
+  // above the top by cutMedian sigma; a brick's top exceeds that by no more than the
+  // median's noise, as above. Fewer than minClusterPoints inside (a plate across the middle,
+  // a small top near the camera): no evidence, no test.
+  if (haveRect) {
+    const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
+    const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
+    scratch_.clear();
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t i = order_[k];
+      const Point3f& p = points_[i];
+      const float a = dot3(e1_, p) - outline[0], b = dot3(e2_, p) - outline[1];
+      if (std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW) scratch_.push(heights_[i]);
+    }
+    const std::size_t ni = scratch_.size();
+    if (ni >= static_cast<std::size_t>(params_.minClusterPoints) && sigma > 0) {
+      float* const ib = scratch_.data();
+      std::nth_element(ib, ib + ni / 2, ib + ni);
+      float lo = kh - params_.heightToleranceM - params_.noiseSigmas * sigma;
+      if (level == 1) lo = std::max(lo, 0.5f * dims.heightM);
+      const float expected = kh + cutMedian((lo - kh) / sigma) * sigma;
+      const float spread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(ni));
+      if (ib[ni / 2] > expected + params_.planeDistanceM + spread + upBias * sigma) {
+        stats.add(Counter::RejectedHeight);
+        verdict(ClusterVerdict::Height);
+        return false;
+      }
+    }
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
   // about one sigma, the hull area by noiseSigmas sigma on every side.

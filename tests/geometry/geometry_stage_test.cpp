@@ -241,6 +241,34 @@ TEST(GeometryStage, RejectsTheQuarterMetreCubeAtMidRange) {
   EXPECT_EQ(bricks, views);
 }
 
+// Farther out (4-5 m) the height band takes in the cube's side faces, whose points pull the
+// cluster's median down to a brick's; the median of the points inside the top's inner half
+// (step 10b') is the top's own. There the 5 cm are under a sigma of depth noise, so only
+// some cubes are told apart; the red bricks of the same views are all still confirmed.
+TEST(GeometryStage, RejectsTheQuarterMetreCubeByItsInnerTop) {
+  int cubes = 0, bricks = 0, views = 0;
+  for (int k = 0; k < 12; ++k) {
+    const float height = 3.0f + 0.2f * static_cast<float>(k % 4), pitch = 0.8f + 0.1f * static_cast<float>(k / 4);
+    SynthBox cube;
+    cube.lengthM = cube.widthM = cube.heightM = 0.25f;
+    cube.yawRad = -0.9f + 0.35f * static_cast<float>(k);
+    SynthScene withCube = sceneWithBrick(height, pitch, cube);
+    withCube.seed = static_cast<std::uint64_t>(950 + k);
+    SynthBox red;
+    red.yawRad = cube.yawRad;
+    SynthScene withBrick = sceneWithBrick(height, pitch, red);
+    withBrick.seed = withCube.seed;
+    if (!fullyInColour(withCube, 0) || !fullyInColour(withBrick, 0)) continue;
+    ++views;
+    cubes += runScene(withCube, 0, 0, true).outcome == RoiOutcome::Confirmed;
+    bricks += runScene(withBrick, 0, 0, true).outcome == RoiOutcome::Confirmed;
+  }
+  EXPECT_GE(views, 8);
+  // Measured: 4 of 12 (6 of 12 without step 10b').
+  EXPECT_LE(cubes, 4) << "of " << views;
+  EXPECT_EQ(bricks, views);
+}
+
 TEST(GeometryStage, ConfirmsBrickOnBrick) {
   SynthScene scene;
   scene.cameraHeightM = 1.8f;
