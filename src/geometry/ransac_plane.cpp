@@ -269,22 +269,13 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
     return result;
   }
 
-  // Step 4: least-squares refinement, twice (the refined plane collects a slightly
-  // different inlier set; the second round settles it). The first round fits the inliers
-  // of the even subsample the hypotheses were scored on, the second all free inliers of
-  // that plane: the subsample already pins the plane far below the inlier distance, and
-  // the round costs a tenth of one over every point in the frame ground's case.
+  // Step 4: least-squares refinement on all free inliers, twice (the refined plane
+  // collects a slightly different inlier set; the second round settles it).
   for (int round = 0; round < 2; ++round) {
     ScatterSum sum;
-    const bool sample = round == 0 && nEval < nFree;
-    const float* const xs = sample ? ex : fx;
-    const float* const ys = sample ? ey : fy;
-    const float* const zs = sample ? ez : fz;
-    const float* const ts = sample ? et : ft;
-    const std::size_t count = sample ? nEval : nFree;
-    for (std::size_t k = 0; k < count; ++k) {
-      const Point3f p{xs[k], ys[k], zs[k]};
-      if (std::fabs(best.signedDistance(p)) < ts[k]) sum.add(p);
+    for (std::size_t k = 0; k < nFree; ++k) {
+      const Point3f p{fx[k], fy[k], fz[k]};
+      if (std::fabs(best.signedDistance(p)) < ft[k]) sum.add(p);
     }
     Plane refined;
     Point3f centroid;
