@@ -259,10 +259,12 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision
 // calibration functions of camera.h are used as they are.
 void DepthRegistration::colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const {
-  // Undistort through the colour model, lift to 3-D, move into the depth frame, project.
-  const Eigen::Vector3f c = deprojectPixel(calib_.color, u, v, zColor);
-  const Eigen::Vector3f d = transformPoint(colorToDepth_, c);
-  const Eigen::Vector2f px = projectPoint(calib_.depth, d);
+  // Undistort through the colour model, lift to 3-D, then into the depth image.
+  colorPointToDepth(deprojectPixel(calib_.color, u, v, zColor), du, dv);
+}
+
+void DepthRegistration::colorPointToDepth(const Eigen::Vector3f& c, float* du, float* dv) const {
+  const Eigen::Vector2f px = projectPoint(calib_.depth, transformPoint(colorToDepth_, c));
   *du = px.x();
   *dv = px.y();
 }
@@ -287,9 +289,8 @@ PixelBox DepthRegistration::colorRoiToDepthBox(const int roi[4], float zMinM, fl
     for (float x : xs) {
       const Eigen::Vector3f ray = deprojectPixel(calib_.color, x, y, 1.0f);
       for (float z : zs) {
-        const Eigen::Vector3f c(ray.x() * z, ray.y() * z, z);
-        const Eigen::Vector2f px = projectPoint(calib_.depth, transformPoint(colorToDepth_, c));
-        const float du = px.x(), dv = px.y();
+        float du = 0, dv = 0;
+        colorPointToDepth(Eigen::Vector3f(ray.x() * z, ray.y() * z, z), &du, &dv);
         if (!std::isfinite(du) || !std::isfinite(dv)) continue;
         any = true;
         minU = du < minU ? du : minU;

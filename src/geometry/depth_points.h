@@ -59,6 +59,9 @@ public:
   PixelBox colorRoiToDepthBox(const int roi[4], float zMinM, float zMaxM) const;
 
 private:
+  // A point in the colour camera frame -> depth pixel (the second half of colorPixelToDepth).
+  void colorPointToDepth(const Eigen::Vector3f& c, float* du, float* dv) const;
+
   CameraCalibration calib_;
   Extrinsics colorToDepth_;
   // Float copies for the per-pixel paths (the same formulas as camera.h, in float, so a

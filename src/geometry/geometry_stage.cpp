@@ -359,15 +359,15 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     float zLo = 1e9f, zHi = 0;
     const int u0 = box.x0 + coarse / 2;
     const int count = u0 <= box.x1 ? (box.x1 - u0) / coarse + 1 : 0;
-    const DepthRegistration::RowOut rowOut{rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()};
+    const DepthRegistration::RowOut mapped = rowOut();
     for (int v = box.y0 + coarse / 2; v <= box.y1; v += coarse) {
       const std::uint16_t* row = depth.row(v);
-      reg_.mapRow(row, v, u0, coarse, count, rowOut);  // deprojectDepth + depthPointToColor, bit for bit
+      reg_.mapRow(row, v, u0, coarse, count, mapped);  // deprojectDepth + depthPointToColor, bit for bit
       for (int k = 0; k < count; ++k) {
         if (row[u0 + k * coarse] == 0) continue;
-        const float z = rowOut.z[k];
+        const float z = mapped.z[k];
         if (!(z > 0) || z > params_.maxDepthM) continue;
-        if (!inColorBox(rowOut.cu[k], rowOut.cv[k])) continue;
+        if (!inColorBox(mapped.cu[k], mapped.cv[k])) continue;
         zLo = std::min(zLo, z);
         zHi = std::max(zHi, z);
       }
@@ -431,24 +431,20 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     std::uint32_t* const cellOf = cellOf_.data();
     Point2f* const px = colorPx_.data();
     const float maxDepth = params_.maxDepthM;
-    float* const rx = rowX_.data();
-    float* const ry = rowY_.data();
-    float* const rz = rowZ_.data();
-    float* const rcu = rowCu_.data();
-    float* const rcv = rowCv_.data();
+    const DepthRegistration::RowOut mapped = rowOut();  // a local copy: no member reloads per cell
     for (int gy = 0; gy < gridH_; ++gy) {
       const int v = box.y0 + gy * stride;
       const std::uint16_t* row = depth.row(v);
       // The row's cells in one call: the same points and colour pixels as deprojectDepth and
       // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-      reg_.mapRow(row, v, box.x0, stride, gridW_, {rx, ry, rz, rcu, rcv});
+      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped);
       for (int gx = 0; gx < gridW_; ++gx) {
         const int u = box.x0 + gx * stride;
         if (nc == cellCap) break;
         std::int32_t cell = PointGrid::kNoDepth;
         if (row[u] != 0) {
-          const Point3f p{rx[gx], ry[gx], rz[gx]};
-          const float cu = rcu[gx], cv = rcv[gx];
+          const Point3f p{mapped.x[gx], mapped.y[gx], mapped.z[gx]};
+          const float cu = mapped.cu[gx], cv = mapped.cv[gx];
           if (!inColorBox(cu, cv)) {
             cell = PointGrid::kOutside;
           } else if (p.z > 0 && p.z <= maxDepth && np < pointCap) {
@@ -940,6 +936,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const float g = static_cast<float>(stride_) * zc / static_cast<float>(calib.depth.fx);
   const float lengthM = rect.lengthM + g, widthM = rect.widthM + g;
   const float area = hullArea + g * (rect.lengthM + rect.widthM) + g * g;
+  // The rectangle's length axis (ca, sa) and width axis (-sa, ca), final from here on.
+  const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
   if (slot >= 0) {
     debug_.lengthM[slot] = lengthM;
     debug_.widthM[slot] = widthM;
@@ -988,7 +986,6 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // median's noise, as above. Fewer than minClusterPoints inside (a plate across the middle,
   // a small top near the camera): no evidence, no test.
   if (haveRect) {
-    const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
     const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
     scratch_.clear();
     for (std::size_t k = begin; k < end; ++k) {
@@ -1044,7 +1041,6 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // Only where depth still tells a top from its sides: in the silhouette regime a cut
     // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
     if (allowSplit && haveRect && partsGuess >= 2 && !silhouette) {
-      const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
       // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
       const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
       const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;
@@ -1142,7 +1138,6 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // The top face's corners in the colour image, for overlays (not part of the output, so
   // libm's last bits here cannot make two platforms disagree).
   {
-    const float ca = std::cos(rect.angleRad), sa = std::sin(rect.angleRad);
     for (int k = 0; k < 4; ++k) {
       const float su = (k == 0 || k == 3) ? -0.5f : 0.5f, sv = k < 2 ? -0.5f : 0.5f;
       const float a = rect.cx + su * lengthM * ca - sv * widthM * sa;

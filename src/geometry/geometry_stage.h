@@ -184,6 +184,7 @@ private:
   // sized to the depth width in configure()).
   std::vector<Point3f> rowPoints_;
   std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
+  DepthRegistration::RowOut rowOut() { return {rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()}; }
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};
   FixedVector<Plane> planes_;

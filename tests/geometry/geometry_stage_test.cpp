@@ -212,33 +212,45 @@ TEST(GeometryStage, RejectsBoxesOfWrongSize) {
   }
 }
 
+// The quarter-metre cube and a red brick, each alone on the ground in the same view: `count`
+// views from camera heights baseHeight .. baseHeight + 0.6 m, pitches 0.8 rad and up, yaws
+// -0.9 rad and up, seeds seedBase + k. Views where either box is cut by the colour border
+// are skipped; `views` counts the rest, `cubes` and `bricks` the confirmed ones.
+struct CubeVsBrick {
+  int views = 0, cubes = 0, bricks = 0;
+};
+CubeVsBrick cubesAndBricks(int count, float baseHeight, std::uint64_t seedBase) {
+  CubeVsBrick r;
+  for (int k = 0; k < count; ++k) {
+    const float height = baseHeight + 0.2f * static_cast<float>(k % 4), pitch = 0.8f + 0.1f * static_cast<float>(k / 4);
+    SynthBox cube;
+    cube.lengthM = cube.widthM = cube.heightM = 0.25f;
+    cube.yawRad = -0.9f + 0.35f * static_cast<float>(k);
+    SynthScene withCube = sceneWithBrick(height, pitch, cube);
+    withCube.seed = seedBase + static_cast<std::uint64_t>(k);
+    SynthBox red;
+    red.yawRad = cube.yawRad;
+    SynthScene withBrick = sceneWithBrick(height, pitch, red);
+    withBrick.seed = withCube.seed;
+    if (!fullyInColour(withCube, 0) || !fullyInColour(withBrick, 0)) continue;
+    ++r.views;
+    r.cubes += runScene(withCube, 0, 0, true).outcome == RoiOutcome::Confirmed;
+    r.bricks += runScene(withBrick, 0, 0, true).outcome == RoiOutcome::Confirmed;
+  }
+  return r;
+}
+
 // The 0.25 m cube of the brief's distractors is within every size tolerance of the red
 // brick (0.3 x 0.2 x 0.2) at 3.5-4.5 m; only its top, 5 cm above a brick's, tells it apart.
 // The median of a top is biased low, if anything (the band is longer below), so above the
 // level only the median's own noise is allowed there, not the quarter sigma kept below it.
 // The red bricks of the same views are all still confirmed.
 TEST(GeometryStage, RejectsTheQuarterMetreCubeAtMidRange) {
-  int cubes = 0, bricks = 0, views = 0;
-  for (int k = 0; k < 8; ++k) {
-    const float height = 2.4f + 0.2f * static_cast<float>(k % 4), pitch = 0.8f + 0.1f * static_cast<float>(k / 4);
-    SynthBox cube;
-    cube.lengthM = cube.widthM = cube.heightM = 0.25f;
-    cube.yawRad = -0.9f + 0.35f * static_cast<float>(k);
-    SynthScene withCube = sceneWithBrick(height, pitch, cube);
-    withCube.seed = static_cast<std::uint64_t>(900 + k);
-    SynthBox red;
-    red.yawRad = cube.yawRad;
-    SynthScene withBrick = sceneWithBrick(height, pitch, red);
-    withBrick.seed = withCube.seed;
-    if (!fullyInColour(withCube, 0) || !fullyInColour(withBrick, 0)) continue;
-    ++views;
-    cubes += runScene(withCube, 0, 0, true).outcome == RoiOutcome::Confirmed;
-    bricks += runScene(withBrick, 0, 0, true).outcome == RoiOutcome::Confirmed;
-  }
-  EXPECT_GE(views, 6);
+  const CubeVsBrick r = cubesAndBricks(8, 2.4f, 900);
+  EXPECT_GE(r.views, 6);
   // Measured: 1 of 8 (5 of 8 with the quarter sigma above the level as well).
-  EXPECT_LE(cubes, 1) << "of " << views;
-  EXPECT_EQ(bricks, views);
+  EXPECT_LE(r.cubes, 1) << "of " << r.views;
+  EXPECT_EQ(r.bricks, r.views);
 }
 
 // Farther out (4-5 m) the height band takes in the cube's side faces, whose points pull the
@@ -246,27 +258,11 @@ TEST(GeometryStage, RejectsTheQuarterMetreCubeAtMidRange) {
 // (step 10b') is the top's own. There the 5 cm are under a sigma of depth noise, so only
 // some cubes are told apart; the red bricks of the same views are all still confirmed.
 TEST(GeometryStage, RejectsTheQuarterMetreCubeByItsInnerTop) {
-  int cubes = 0, bricks = 0, views = 0;
-  for (int k = 0; k < 12; ++k) {
-    const float height = 3.0f + 0.2f * static_cast<float>(k % 4), pitch = 0.8f + 0.1f * static_cast<float>(k / 4);
-    SynthBox cube;
-    cube.lengthM = cube.widthM = cube.heightM = 0.25f;
-    cube.yawRad = -0.9f + 0.35f * static_cast<float>(k);
-    SynthScene withCube = sceneWithBrick(height, pitch, cube);
-    withCube.seed = static_cast<std::uint64_t>(950 + k);
-    SynthBox red;
-    red.yawRad = cube.yawRad;
-    SynthScene withBrick = sceneWithBrick(height, pitch, red);
-    withBrick.seed = withCube.seed;
-    if (!fullyInColour(withCube, 0) || !fullyInColour(withBrick, 0)) continue;
-    ++views;
-    cubes += runScene(withCube, 0, 0, true).outcome == RoiOutcome::Confirmed;
-    bricks += runScene(withBrick, 0, 0, true).outcome == RoiOutcome::Confirmed;
-  }
-  EXPECT_GE(views, 8);
+  const CubeVsBrick r = cubesAndBricks(12, 3.0f, 950);
+  EXPECT_GE(r.views, 8);
   // Measured: 4 of 12 (6 of 12 without step 10b').
-  EXPECT_LE(cubes, 4) << "of " << views;
-  EXPECT_EQ(bricks, views);
+  EXPECT_LE(r.cubes, 4) << "of " << r.views;
+  EXPECT_EQ(r.bricks, r.views);
 }
 
 TEST(GeometryStage, ConfirmsBrickOnBrick) {
