@@ -72,6 +72,9 @@ struct GeometryParams {
   int maxStackLevels = 3;           ///< brick on brick: heights h, 2h, ... up to this
   float silhouetteNoiseRatio = 1.5f;  ///< noiseSigmas x depth noise above this many brick
                                       ///< heights: centre from the whole silhouette (see README)
+  float colorFitMaxShiftM = 0.15f;  ///< a confirmed top's pose is refined on the colour mask by up
+                                    ///< to this (0: off)
+  float colorFitMinRangeM = 2.5f;   ///< ... for tops at least this far from the camera
   int maxSplitBricks = 3;           ///< an oversized top may be this many touching bricks (1: off)
   float maxPlateGapM = 0.2f;        ///< a top cut in two by a plate of another colour (a white
                                     ///< magnet plate) is rejoined across a gap up to this (0: off)

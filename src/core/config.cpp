@@ -95,6 +95,8 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("geometry.groundMatchM", geometry.groundMatchM, 0.001, 1));
   CUBOID_TRY(checkRange("geometry.maxStackLevels", geometry.maxStackLevels, 1, 16));
   CUBOID_TRY(checkRange("geometry.silhouetteNoiseRatio", geometry.silhouetteNoiseRatio, 0, 1000));
+  CUBOID_TRY(checkRange("geometry.colorFitMaxShiftM", geometry.colorFitMaxShiftM, 0, 1));
+  CUBOID_TRY(checkRange("geometry.colorFitMinRangeM", geometry.colorFitMinRangeM, 0, 100));
   CUBOID_TRY(checkRange("geometry.maxSplitBricks", geometry.maxSplitBricks, 1, 8));
   CUBOID_TRY(checkRange("geometry.maxNoiseGain", geometry.maxNoiseGain, 1, 10));
   CUBOID_TRY(checkRange("geometry.maxPlateGapM", geometry.maxPlateGapM, 0, 1));

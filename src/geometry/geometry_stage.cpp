@@ -13,6 +13,10 @@ constexpr std::uint8_t kFree = 0xFF;
 constexpr float kOutlineQuantile = 0.01f;
 // Cells of the coarse pass that narrows an ROI's depth box to the depths seen (step 1b).
 constexpr long kProbeCells = 256;
+// A colour fit whose silhouette holds fewer of the class's pixels than this is not used (no
+// mask there: another colour's brick in front, a wrong class map). A white magnet plate
+// covers up to half of a red top, so a true fit may hold little more than half.
+constexpr float kMinFitAgreement = 0.35f;
 // A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
 // this many sigma outside the edge (solved numerically for side/sigma around 10).
 constexpr float kEdgeBlurSigmas = 0.9f;
@@ -124,6 +128,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
   planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
   clusterer_.configure(roiCap);
+  colorFit_.configure(calib.color.width, calib.color.height);
   const auto depthWidth = static_cast<std::size_t>(calib.depth.width);
   rowPoints_.assign(depthWidth, Point3f{});
   for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
@@ -954,10 +959,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // Beyond maxConfirmRangeM (scaled for a noisier frame, see confirmRange_) the depth
   // noise is several brick heights and a centre is no
   // longer good to 10 cm: the top stays an unconfirmed region.
-  {
+  const double rangeD = [&] {
     const double n = static_cast<double>(count);
     const double mx = sumX / n, my = sumY / n, mz = sumZ / n;
-    if (std::sqrt(mx * mx + my * my + mz * mz) > static_cast<double>(confirmRange_)) {
+    return std::sqrt(mx * mx + my * my + mz * mz);
+  }();
+  const auto range = static_cast<float>(rangeD);
+  {
+    if (rangeD > static_cast<double>(confirmRange_)) {
       stats.add(Counter::RejectedRange);
       verdict(ClusterVerdict::Range);
       return false;
@@ -1119,12 +1128,44 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
 
   // Step 10e: the detection: the rectangle's centre (not the mean of the points, which
   // drifts towards the densely sampled near side) at the measured top height.
+  // Step 10g: far away a top's outline in depth is good to several centimetres, its colour
+  // mask to about one: the brick's box, on the top's plane at its level, is posed so that its
+  // image covers the class's mask best (SilhouetteFit), starting from the depth outline and
+  // within colorFitMaxShiftM of it.
+  float fitCa = ca, fitSa = sa;
+  bool colorFitted = false;
+  if (params_.colorFitMaxShiftM > 0 && !request.classMap.empty() && range >= params_.colorFitMinRangeM) {
+    BoxOnPlane box;
+    for (int a = 0; a < 3; ++a) {
+      box.n[a] = ground_.n[a];
+      box.e1[a] = e1_[a];
+      box.e2[a] = e2_[a];
+    }
+    box.d = ground_.d;
+    box.bottomM = kh - dims.heightM;
+    box.topM = kh;
+    box.lengthM = dims.lengthM;
+    box.widthM = dims.widthM;
+    BoxPose pose{rect.cx, rect.cy, rect.angleRad};
+    SilhouetteScore fitScore;
+    if (colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1), box,
+                      params_.colorFitMaxShiftM, &pose, &fitScore) && fitScore.agreement() >= kMinFitAgreement) {
+      rect.cx = pose.a;
+      rect.cy = pose.b;
+      rect.angleRad = wrapAxisAngle(pose.yawRad);
+      fitCa = std::cos(rect.angleRad);
+      fitSa = std::sin(rect.angleRad);
+      colorFitted = true;
+      if (slot >= 0) debug_.colorFit[slot] = fitScore;
+    }
+  }
   Detection det;
   det.classId = request.classId;
   const float* nn = ground_.n;
-  // The silhouette centre lies at the class's top height (the measured median there is
-  // pulled down by the side faces in the cluster).
-  const float topH = silhouette ? kh : medianH;
+  // The silhouette centre, and the colour fit's, lie at the class's top height (that is
+  // where the box was posed; the measured median there is pulled down by the side faces in
+  // the cluster).
+  const float topH = silhouette || colorFitted ? kh : medianH;
   const float off = topH - ground_.d;  // point = -d n + a e1 + b e2 + h n
   for (int a = 0; a < 3; ++a) det.centerM[a] = rect.cx * e1_[a] + rect.cy * e2_[a] + off * nn[a];
   float cu = 0, cv = 0;
@@ -1140,8 +1181,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   {
     for (int k = 0; k < 4; ++k) {
       const float su = (k == 0 || k == 3) ? -0.5f : 0.5f, sv = k < 2 ? -0.5f : 0.5f;
-      const float a = rect.cx + su * lengthM * ca - sv * widthM * sa;
-      const float b = rect.cy + su * lengthM * sa + sv * widthM * ca;
+      const float a = rect.cx + su * lengthM * fitCa - sv * widthM * fitSa;
+      const float b = rect.cy + su * lengthM * fitSa + sv * widthM * fitCa;
       Point3f p{a * e1_[0] + b * e2_[0] + off * nn[0], a * e1_[1] + b * e2_[1] + off * nn[1],
                 a * e1_[2] + b * e2_[2] + off * nn[2]};
       reg_.depthPointToColor(p, &det.cornersPx[k][0], &det.cornersPx[k][1]);

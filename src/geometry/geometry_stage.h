@@ -15,6 +15,7 @@
 #include "geometry/depth_points.h"
 #include "geometry/grid_cluster.h"
 #include "geometry/ransac_plane.h"
+#include "geometry/silhouette_fit.h"
 
 namespace cuboid {
 
@@ -59,6 +60,7 @@ struct RoiDebug {
   float lengthM[kMaxClusters] = {};  ///< measured sizes of the tested clusters
   float widthM[kMaxClusters] = {};
   float heightM[kMaxClusters] = {};
+  SilhouetteScore colorFit[kMaxClusters] = {};  ///< step 10g's fit of accepted tops
 };
 
 /// Geometric verification of colour candidates (issue 4). Frames: depth camera frame, x
@@ -152,6 +154,7 @@ private:
   DepthRegistration reg_;
   RansacPlane ransac_;
   GridClusterer clusterer_;
+  SilhouetteFit colorFit_;
 
   // Per-ROI work space (capacity = capacities.maxRoiPoints).
   FixedVector<Point3f> points_;

@@ -55,6 +55,8 @@ const Field kGeometryFields[] = {
     CUBOID_CONFIG_FIELD(GeometryParams, Float, groundMatchM),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxStackLevels),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, silhouetteNoiseRatio),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, colorFitMaxShiftM),
+    CUBOID_CONFIG_FIELD(GeometryParams, Float, colorFitMinRangeM),
     CUBOID_CONFIG_FIELD(GeometryParams, Int, maxSplitBricks),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxPlateGapM),
     CUBOID_CONFIG_FIELD(GeometryParams, Float, maxNoiseGain),

@@ -583,8 +583,10 @@ TEST(GeometryStage, SplitsTouchingBricksOfOneColour) {
 // (geometry.silhouetteNoiseRatio) must remove that drift for drone-like views (55-70 deg
 // down, about 6 m range): mean error along the viewing ray over yaws and seeds. Very
 // oblique views (under 40 deg down) are not held to it: there the silhouette centre
-// overshoots by 3-6 cm (see README, "Known limits").
-double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* confirmed) {
+// overshoots by 3-6 cm (see README, "Known limits"). Both are measured without the colour
+// fit (geometry.colorFitMaxShiftM), which moves the centre after them; with it, the error
+// must be as small either way.
+double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* confirmed, bool colorFit = false) {
   double sumAlong = 0;
   *confirmed = 0;
   for (int k = 0; k < 8; ++k) {
@@ -596,6 +598,7 @@ double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* 
     scene.seed = static_cast<std::uint64_t>(300 + k);
     Config cfg = Config::defaults();
     if (!silhouette) cfg.geometry.silhouetteNoiseRatio = 1000;
+    if (!colorFit) cfg.geometry.colorFitMaxShiftM = 0;
     const RoiRun run = runScene(scene, 0, -1, true, cfg);
     if (run.outcome != RoiOutcome::Confirmed || run.detections.size() != 1) continue;
     ++*confirmed;
@@ -625,6 +628,15 @@ TEST(GeometryStage, FarCentreHasNoRangeBias) {
     EXPECT_LT(without, -0.02);
     sumWith += std::fabs(withSilhouette);
     sumWithout += std::fabs(without);
+    // The colour fit, after either centre.
+    for (bool silhouette : {true, false}) {
+      int fitted = 0;
+      const double withFit = meanErrorAlongRay(v.height, v.pitch, silhouette, &fitted, true);
+      std::printf("[ far bias ]   colour fit after the %s centre: %+.4f m\n", silhouette ? "silhouette" : "outline",
+                  withFit);
+      ASSERT_GE(fitted, 6);
+      EXPECT_LT(std::fabs(withFit), 0.015);
+    }
   }
   // Over all views the drift is at most half the outline centre's (measured: 0.37 of it).
   EXPECT_LT(sumWith, sumWithout / 2);

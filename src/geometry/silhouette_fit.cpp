@@ -1,0 +1,318 @@
+// SPDX-License-Identifier: MIT
+// Silhouette fit: a box on a plane posed to match a class mask (see silhouette_fit.h).
+#include "geometry/silhouette_fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cuboid {
+namespace {
+
+// The search: first and finest steps (metres), the yaw's limit, and a bound on the rounds
+// (each round tries six neighbours; the bound is never reached by a converging climb, it
+// only caps the work on a pathological mask).
+constexpr float kFirstStepM = 0.02f;
+constexpr float kFinestStepM = 0.005f;
+constexpr float kMaxYawChangeRad = 0.35f;
+constexpr int kMaxRounds = 64;
+// The band around the silhouette that should hold none of the class is as wide as the
+// search's step in the image (so that a box off by a step still sees its edge), between
+// these (pixels).
+constexpr int kMinBandPx = 2;
+constexpr int kMaxBandPx = 8;
+// A silhouette is read on about kRowsRead of its rows (every rowStep_-th image row, at most
+// every kMaxRowStep-th): the score's resolution across rows is then still a fraction of the
+// box's height in the image, at a fraction of the cost for a near box.
+constexpr int kRowsRead = 48;
+constexpr int kMaxRowStep = 8;
+
+// The eight corners of `box` at `pose`, projected into the colour image.
+int projectCorners(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, float growM,
+                   Point2f out[8]) {
+  const float c = std::cos(pose.yawRad), s = std::sin(pose.yawRad);
+  const float hl = 0.5f * box.lengthM + growM, hw = 0.5f * box.widthM + growM;
+  int k = 0;
+  for (int level = 0; level < 2; ++level) {
+    const float h = (level == 0 ? box.bottomM : box.topM) - box.d;  // point = a e1 + b e2 + (h - d) n
+    for (int corner = 0; corner < 4; ++corner) {
+      const float su = (corner == 0 || corner == 3) ? -hl : hl, sv = corner < 2 ? -hw : hw;
+      const float a = pose.a + su * c - sv * s, b = pose.b + su * s + sv * c;
+      Point3f p{a * box.e1[0] + b * box.e2[0] + h * box.n[0], a * box.e1[1] + b * box.e2[1] + h * box.n[1],
+                a * box.e1[2] + b * box.e2[2] + h * box.n[2]};
+      if (!(p.z > 0.01f)) return 0;
+      float u = 0, v = 0;
+      reg.depthPointToColor(p, &u, &v);
+      if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return 0;  // NaN or far outside
+      out[k++] = Point2f{u, v};
+    }
+  }
+  return k;
+}
+
+// std::ceil and std::floor of a float well inside the int range (image coordinates), without
+// the library call they cost on x86-64 before SSE4.1.
+int ceilToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i + (x > static_cast<float>(i) ? 1 : 0);
+}
+int floorToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i) ? 1 : 0);
+}
+
+}  // namespace
+
+void SilhouetteFit::configure(int colorWidth, int colorHeight) {
+  width_ = std::max(0, colorWidth);
+  height_ = std::max(0, colorHeight);
+  // The window may reach kMaxBandPx beyond every border (see fit()).
+  const int pad = kMaxBandPx + kMaxRowStep;
+  prefix_.init(static_cast<std::size_t>(width_ + 2 * pad + 1) * static_cast<std::size_t>(height_ + 2 * pad));
+  spanFirst_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  spanLast_.init(static_cast<std::size_t>(height_ + 2 * pad));
+}
+
+std::size_t SilhouetteFit::silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
+                                      Point2f hull[9]) {
+  Point2f corners[8];
+  if (projectCorners(reg, box, pose, 0.0f, corners) != 8) return 0;
+  return convexHull(Span<Point2f>(corners, 8), Span<Point2f>(hull, 9));
+}
+
+int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band,
+                            int* inside) {
+  Point2f hull[9];
+  const std::size_t n = silhouette(reg, box, pose, hull);
+  *inside = 0;
+  spanRows_ = 0;
+  if (n < 3) return -(1 << 30);
+  // Step 1: the silhouette's pixel span of every row (pixel centres inside the convex hull):
+  // from its top vertex, one walker goes round each way down to the bottom vertex, and a
+  // row's span lies between the two walkers' crossings.
+  std::size_t top = 0, bottom = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (hull[i].y < hull[top].y) top = i;
+    if (hull[i].y > hull[bottom].y) bottom = i;
+  }
+  // Only every rowStep_-th image row is read (rows whose index is a multiple of it).
+  const int pad = kMaxBandPx + rowStep_;
+  int rowFirst = std::max(y0_ + pad, ceilToInt(hull[top].y));
+  rowFirst += (rowStep_ - rowFirst % rowStep_) % rowStep_;  // rowFirst >= 0
+  const int rowLast = std::min(y1_ - pad, floorToInt(hull[bottom].y));
+  if (rowLast < rowFirst) return -(1 << 30);
+  std::size_t fwd = top, back = top;  // the walkers' current edges start here
+  const auto next = [n](std::size_t i) { return i + 1 == n ? 0 : i + 1; };
+  const auto prev = [n](std::size_t i) { return i == 0 ? n - 1 : i - 1; };
+  const auto crossing = [](const Point2f& p, const Point2f& q, float y) {
+    const float dy = q.y - p.y;
+    return dy > 0 || dy < 0 ? p.x + (y - p.y) * (q.x - p.x) / dy : q.x;
+  };
+  int* const first = spanFirst_.data();
+  int* const last = spanLast_.data();
+  for (int y = rowFirst; y <= rowLast; y += rowStep_) {
+    const float fy = static_cast<float>(y);
+    while (fwd != bottom && hull[next(fwd)].y < fy) fwd = next(fwd);
+    while (back != bottom && hull[prev(back)].y < fy) back = prev(back);
+    const float xa = fwd == bottom ? hull[bottom].x : crossing(hull[fwd], hull[next(fwd)], fy);
+    const float xb = back == bottom ? hull[bottom].x : crossing(hull[back], hull[prev(back)], fy);
+    const float xl = std::min(xa, xb), xr = std::max(xa, xb);
+    const auto r = static_cast<std::size_t>((y - rowFirst) / rowStep_);
+    first[r] = std::max(x0_ + kMaxBandPx, ceilToInt(xl));
+    last[r] = std::min(x1_ - kMaxBandPx, floorToInt(xr));
+  }
+  // Step 2: the sums over the silhouette and over its dilation by a square of `band`
+  // pixels (a row's span widened by `band` and joined with those of the `band` rows either
+  // side): the band between the two should hold none of the class. The window has room
+  // for the band on every side (the spans are clamped inside it by kMaxBandPx).
+  // Rows without a pixel centre inside (slivers at the top and bottom vertex) are dropped.
+  int skip = 0, rows = (rowLast - rowFirst) / rowStep_ + 1;
+  while (rows > 0 && last[skip] < first[skip]) {
+    ++skip;
+    --rows;
+  }
+  while (rows > 0 && last[skip + rows - 1] < first[skip + rows - 1]) --rows;
+  if (rows == 0) return -(1 << 30);
+  rowFirst += skip * rowStep_;
+  const int* const lo = first + skip;
+  const int* const hi = last + skip;
+  // The silhouette is convex, so its left edge moves left down to its leftmost row and
+  // then right again (and the right edge the other way): over any run of rows the span
+  // reaches farthest at the row of the run nearest the widest one. A row left empty inside
+  // (a box seen edge-on) breaks that, and the rows are then searched one by one.
+  int leftmost = 0, rightmost = 0;
+  bool gaps = false;
+  for (int r = 0; r < rows; ++r) {
+    if (lo[r] < lo[leftmost]) leftmost = r;
+    if (hi[r] > hi[rightmost]) rightmost = r;
+    gaps = gaps || hi[r] < lo[r];
+  }
+  const std::size_t stride = static_cast<std::size_t>(x1_ - x0_ + 2);
+  int sum = 0, count = 0, grownSum = 0;
+  const int bandRows = (band + rowStep_ - 1) / rowStep_;  // the band's height in rows read
+  for (int r = -bandRows; r < rows + bandRows; ++r) {
+    const std::int32_t* row = prefix_.data() + static_cast<std::size_t>(rowFirst + r * rowStep_ - y0_) * stride;
+    if (r >= 0 && r < rows && hi[r] >= lo[r]) {
+      sum += row[hi[r] - x0_ + 1] - row[lo[r] - x0_];
+      count += hi[r] - lo[r] + 1;
+    }
+    const int k0 = std::max(0, r - bandRows), k1 = std::min(rows - 1, r + bandRows);
+    int gl = 1 << 30, gr = -(1 << 30);
+    if (!gaps) {
+      gl = lo[std::max(k0, std::min(k1, leftmost))];
+      gr = hi[std::max(k0, std::min(k1, rightmost))];
+    } else {
+      for (int k = k0; k <= k1; ++k) {
+        if (hi[k] < lo[k]) continue;
+        gl = std::min(gl, lo[k]);
+        gr = std::max(gr, hi[k]);
+      }
+      if (gr < gl) continue;
+    }
+    gl -= band;
+    gr += band;
+    grownSum += row[gr - x0_ + 1] - row[gl - x0_];
+  }
+  spanRowFirst_ = rowFirst;
+  spanSkip_ = skip;
+  spanRows_ = rows;
+  *inside = count;
+  // (class - background) inside, plus (background - class) in the band.
+  return 2 * sum - grownSum;
+}
+
+SilhouetteScore SilhouetteFit::countSpans(const ImageView<const std::uint8_t>& map, std::uint8_t label) const {
+  SilhouetteScore c;
+  for (int r = 0; r < spanRows_; ++r) {
+    const std::uint8_t* m = map.row(spanRowFirst_ + r * rowStep_);
+    const auto k = static_cast<std::size_t>(spanSkip_ + r);
+    for (int x = spanFirst_[k]; x <= spanLast_[k]; ++x) {
+      ++c.inside;
+      c.matched += m[x] == label ? 1 : 0;
+      c.hidden += m[x] != label && m[x] != 0 ? 1 : 0;
+    }
+  }
+  return c;
+}
+
+bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
+                        const BoxOnPlane& box, float maxShiftM, BoxPose* pose, SilhouetteScore* score) {
+  *score = SilhouetteScore{};
+  if (map.empty() || map.width != width_ || map.height != height_ || !(maxShiftM > 0) || !(box.lengthM > 0)) return false;
+  // The window: every pixel any pose of the search can cover. Each corner stays within
+  // maxShiftM plus the yaw's limit times the half diagonal of where it started, so the
+  // footprint grown by that much on every side holds them all.
+  // The yaw may move the box's ends by maxShiftM as well (and at most kMaxYawChangeRad).
+  const float maxYaw = std::min(kMaxYawChangeRad, 2.0f * maxShiftM / box.lengthM);
+  const float halfDiag = 0.5f * std::sqrt(box.lengthM * box.lengthM + box.widthM * box.widthM);
+  Point2f grown[8];
+  if (projectCorners(reg, box, *pose, maxShiftM + maxYaw * halfDiag, grown) != 8) return false;
+  float uLo = grown[0].x, uHi = grown[0].x, vLo = grown[0].y, vHi = grown[0].y;
+  for (const Point2f& p : grown) {
+    uLo = std::min(uLo, p.x);
+    uHi = std::max(uHi, p.x);
+    vLo = std::min(vLo, p.y);
+    vHi = std::max(vHi, p.y);
+  }
+  // The rows read: about kRowsRead of the starting silhouette's.
+  {
+    Point2f hull[9];
+    const std::size_t n = silhouette(reg, box, *pose, hull);
+    if (n < 3) return false;
+    float top = hull[0].y, bottom = hull[0].y;
+    for (std::size_t i = 1; i < n; ++i) {
+      top = std::min(top, hull[i].y);
+      bottom = std::max(bottom, hull[i].y);
+    }
+    rowStep_ = std::max(1, std::min(kMaxRowStep, ceilToInt((bottom - top) / static_cast<float>(kRowsRead))));
+  }
+  // Outside the image the window is padded with pixels of no class, so that the band of a
+  // silhouette at the border is read like any other (the spans stay kMaxBandPx inside it
+  // across, and kMaxBandPx plus a row step along).
+  const int pad = kMaxBandPx + rowStep_;
+  x0_ = std::max(-kMaxBandPx, floorToInt(uLo) - kMaxBandPx);
+  y0_ = std::max(-pad, floorToInt(vLo) - pad);
+  x1_ = std::min(width_ - 1 + kMaxBandPx, ceilToInt(uHi) + kMaxBandPx);
+  y1_ = std::min(height_ - 1 + pad, ceilToInt(vHi) + pad);
+  if (x1_ < x0_ || y1_ < y0_) return false;
+  const int ww = x1_ - x0_ + 1;
+  // Columns x0_ .. x1_, of which inLo .. inHi lie in the image (the rest is padding).
+  const int inLo = std::max(0, x0_), inHi = std::min(width_ - 1, x1_);
+  for (int y = y0_; y <= y1_; ++y) {
+    if ((y % rowStep_ + rowStep_) % rowStep_ != 0) continue;  // a row evaluate() never reads
+    std::int32_t* row = prefix_.data() + static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(ww + 1);
+    std::int32_t acc = 0;
+    row[0] = 0;
+    int x = x0_;
+    if (y >= 0 && y < height_) {
+      for (; x < inLo; ++x) row[x - x0_ + 1] = --acc;
+      const std::uint8_t* m = map.row(y);
+      for (; x <= inHi; ++x) {
+        acc += m[x] == label ? 1 : (m[x] == 0 ? -1 : 0);
+        row[x - x0_ + 1] = acc;
+      }
+    }
+    for (; x <= x1_; ++x) row[x - x0_ + 1] = --acc;
+  }
+
+  const BoxPose start = *pose;
+  // Pixels a metre at the box (its centre's depth; the two cameras' depths differ by mm).
+  const float h = 0.5f * (box.bottomM + box.topM) - box.d;
+  const float zc = start.a * box.e1[2] + start.b * box.e2[2] + h * box.n[2];
+  const float pxPerM = static_cast<float>(reg.calibration().color.fx) / std::max(0.1f, zc);
+  const auto bandFor = [pxPerM](float step) {
+    return std::max(kMinBandPx, std::min(kMaxBandPx, static_cast<int>(2.0f * step * pxPerM + 0.5f)));
+  };
+  float step = kFirstStepM;
+  int band = bandFor(step);
+  BoxPose best = start;
+  int inside = 0;
+  int bestScore = evaluate(reg, box, best, band, &inside);
+  if (inside == 0) return false;
+  const float yawPerM = 1.0f / std::max(0.05f, 0.5f * box.lengthM);
+  const float ax = std::cos(start.yawRad), ay = std::sin(start.yawRad);
+  // Each round tries the six moves, the last successful one first, and takes the first
+  // that scores strictly better (a climb mostly keeps its direction, so a round then costs
+  // one evaluation); a round without one halves the step (and the band with it).
+  int lastMove = 0;
+  for (int round = 0; round < kMaxRounds && step >= kFinestStepM; ++round) {
+    bool moved = false;
+    for (int t = 0; t < 6 && !moved; ++t) {
+      const int move = (lastMove + t) % 6;
+      BoxPose c = best;
+      const float sign = (move & 1) != 0 ? -1.0f : 1.0f;
+      // Along the box's own axes: a move along its length leaves its long edges on their
+      // lines, one across it its ends, so the two do not trade against each other.
+      if (move < 2) {
+        c.a += sign * step * ax;
+        c.b += sign * step * ay;
+      } else if (move < 4) {
+        c.a -= sign * step * ay;
+        c.b += sign * step * ax;
+      } else {
+        c.yawRad += sign * step * yawPerM;
+      }
+      const float da = c.a - start.a, db = c.b - start.b;
+      if (da * da + db * db > maxShiftM * maxShiftM || std::fabs(c.yawRad - start.yawRad) > maxYaw) continue;
+      const int sc = evaluate(reg, box, c, band, &inside);
+      if (sc > bestScore) {
+        bestScore = sc;
+        best = c;
+        lastMove = move;
+        moved = true;
+      }
+    }
+    if (moved) continue;
+    step *= 0.5f;
+    const int narrower = bandFor(step);
+    if (narrower != band) {
+      band = narrower;
+      bestScore = evaluate(reg, box, best, band, &inside);
+    }
+  }
+  *pose = best;
+  evaluate(reg, box, best, band, &inside);
+  *score = countSpans(map, label);
+  return true;
+}
+
+}  // namespace cuboid

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+// A box of known size on a known plane, posed to match a class mask in the colour image.
+#pragma once
+
+#include <cstdint>
+
+#include "core/fixed_vector.h"
+#include "cuboid/image_view.h"
+#include "geometry/brick_fit.h"
+#include "geometry/depth_points.h"
+
+namespace cuboid {
+
+/// A box standing on a plane: the plane n.x + d = 0 (depth frame, n towards the camera),
+/// its basis (e1, e2) with e1 x e2 = n, the box's bottom and top heights over the plane and
+/// its footprint. A pose is the footprint's centre (a, b) in that basis and the angle of its
+/// length axis from e1 towards e2.
+struct BoxOnPlane {
+  float n[3] = {0, 0, -1};
+  float d = 0;
+  float e1[3] = {1, 0, 0}, e2[3] = {0, 1, 0};
+  float bottomM = 0, topM = 0;
+  float lengthM = 0, widthM = 0;
+};
+struct BoxPose {
+  float a = 0, b = 0, yawRad = 0;
+};
+
+/// What fit() found: the pose, and how its silhouette agrees with the mask.
+struct SilhouetteScore {
+  int inside = 0;   ///< silhouette pixels in the image (pixel centres inside the projected box)
+  int matched = 0;  ///< of those, pixels of the class
+  int hidden = 0;   ///< pixels of another class (maybe in front of the box)
+  /// The class's share of the silhouette's pixels that are not hidden.
+  float agreement() const {
+    return inside > hidden ? static_cast<float>(matched) / static_cast<float>(inside - hidden) : 0.0f;
+  }
+};
+
+/// Poses a box so that its image (the convex hull of its eight projected corners) matches
+/// the pixels of one class. Far away a top's outline in depth is good to several
+/// centimetres (the noise is 6-9 cm a point at 5 m), its colour pixels to about one.
+///
+/// The score of a pose counts +1 for each pixel of the class inside the silhouette and -1
+/// for each pixel of no class, and the other way round in a band around it (the silhouette
+/// dilated by a square of `band` pixels, minus itself): inside should be the class, just
+/// outside should not. Pixels of another class count 0 in both: another brick in front may
+/// hide part of this one, and a brick of another colour may touch it. Pixels farther out do
+/// not count, so a touching brick of the same colour or the base under a stacked brick only
+/// makes the score flat towards them, and the band on the opposite side places the box.
+/// Sums come from row prefix sums of the mask over a window that holds every pose the
+/// search may reach.
+///
+/// The search is a deterministic hill climb from the given pose: steps along the box's
+/// length and width and of its yaw (moving its ends by the step), taking the first move
+/// that scores strictly better (the last successful one tried first), halving the step
+/// when none does, down to 5 mm. The band is as wide as the step in the image (2 to 8
+/// pixels), so a box a step off still sees the edge it should move to. The scores are
+/// integers, so the path is the same on every platform for the same float inputs. About
+/// 48 rows of a silhouette are read (every k-th image row for a near box).
+/// configure() sizes every buffer for the whole colour image; fit() never allocates.
+class SilhouetteFit {
+public:
+  void configure(int colorWidth, int colorHeight);
+
+  /// Refines `pose` (in place) within maxShiftM of where it started (and its yaw by at
+  /// most what moves the box's ends by maxShiftM, 0.35 rad). False (pose unchanged) when
+  /// the map is not colour-sized or the box's image is empty or far outside the image.
+  bool fit(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
+           const BoxOnPlane& box, float maxShiftM, BoxPose* pose, SilhouetteScore* score);
+
+  /// The convex hull of the box's eight corners in the colour image at `pose`
+  /// (counter-clockwise, up to 8 vertices); its size.
+  static std::size_t silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
+                                Point2f hull[9]);
+
+private:
+  // The score of `pose` over the current window (see fit()), with its pixel counts.
+  int evaluate(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band, int* inside);
+  // The counts over the spans of the last evaluate().
+  SilhouetteScore countSpans(const ImageView<const std::uint8_t>& map, std::uint8_t label) const;
+
+  int width_ = 0, height_ = 0;
+  // Row prefix sums of +1 (class) / -1 (other) over the window [x0_, x1_] x [y0_, y1_]:
+  // prefix_[(y - y0_) * (ww + 1) + (x - x0_) + 1] = sum over x0_ .. x.
+  FixedVector<std::int32_t> prefix_;
+  // The pixel span [first, last] of each silhouette row in evaluate() (first > last: none).
+  FixedVector<int> spanFirst_, spanLast_;
+  int spanRowFirst_ = 0, spanSkip_ = 0, spanRows_ = 0;
+  int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
+  int rowStep_ = 1;  // evaluate() reads the window's rows whose index is a multiple of this
+};
+
+}  // namespace cuboid
