@@ -45,6 +45,8 @@ Status ColorStage::configure(const Config& config, int width, int height) {
   filtered_.init(static_cast<std::size_t>(cap.maxComponents));
   order_.init(static_cast<std::size_t>(cap.maxComponents));
   kept_.init(static_cast<std::size_t>(cap.maxCandidates));
+  voters_.init(static_cast<std::size_t>(cap.maxCandidates));
+  active_.init(static_cast<std::size_t>(cap.maxCandidates));
   rowCover_.init(static_cast<std::size_t>(width));
   return Status::ok();
 }
@@ -143,27 +145,47 @@ bool ColorStage::spansFrame(const Candidate& k) const {
   return borders >= 3 || static_cast<std::int64_t>(k.areaPx) * 4 > static_cast<std::int64_t>(width_) * height_;
 }
 
+ColorStage::Voter ColorStage::voterOf(const Candidate& k) const {
+  Voter v;
+  v.classId = k.classId;
+  // A region spanning the frame may be ground (grass, sand) merged with same-coloured
+  // bricks: it casts no votes, so what lies in it still goes to the depth stage.
+  v.votes = !spansFrame(k);
+  v.y0 = k.bbox[1] - kVoteGrowPx;
+  v.y1 = k.bbox[3] + kVoteGrowPx;
+  RotatedRect grown = k.rect;
+  grown.lengthPx += 2.0f * kVoteGrowPx;
+  grown.widthPx += 2.0f * kVoteGrowPx;
+  grown.corners(v.xs, v.ys);
+  v.xMin = std::min(std::min(v.xs[0], v.xs[1]), std::min(v.xs[2], v.xs[3]));
+  v.xMax = std::max(std::max(v.xs[0], v.xs[1]), std::max(v.xs[2], v.xs[3]));
+  return v;
+}
+
 int ColorStage::coveredPixels(const Candidate& c) {
   // Step 4a: count c's own pixels that fall in the union of the kept candidates' vote
   // regions (see the class comment), row by row with a one-row coverage mask. c's pixels in
   // a row are its runs there (ComponentLabeler::rowRuns), so no component map is needed.
+  // Only voters that can reach c's box take part: same class, voting, rows overlapping, and
+  // corners' x extent within a pixel of c's columns (a row span lies between the corners'
+  // x extremes, quadRowSpan), so dropping the others leaves every row's mask unchanged.
+  active_.clear();
+  for (std::size_t i = 0; i < voters_.size(); ++i) {
+    const Voter& v = voters_[i];
+    if (v.classId != c.classId || !v.votes || v.y1 < c.bbox[1] || v.y0 > c.bbox[3]) continue;
+    if (v.xMax < static_cast<float>(c.bbox[0] - 1) || v.xMin > static_cast<float>(c.bbox[2] + 1)) continue;
+    active_.push(static_cast<std::int32_t>(i));
+  }
+  if (active_.empty()) return 0;
   std::uint8_t* cover = rowCover_.data();
   int covered = 0;
   for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
     bool any = false;
-    for (const Candidate& k : kept_) {
+    for (const std::int32_t i : active_) {
+      const Voter& v = voters_[static_cast<std::size_t>(i)];
       int lo = 0, hi = -1;
-      if (k.classId != c.classId) continue;
-      // A region spanning the frame may be ground (grass, sand) merged with same-coloured
-      // bricks: it casts no votes, so what lies in it still goes to the depth stage.
-      if (spansFrame(k)) continue;
-      if (y < k.bbox[1] - kVoteGrowPx || y > k.bbox[3] + kVoteGrowPx) continue;
-      RotatedRect grown = k.rect;
-      grown.lengthPx += 2.0f * kVoteGrowPx;
-      grown.widthPx += 2.0f * kVoteGrowPx;
-      float xs[4], ys[4];
-      grown.corners(xs, ys);
-      if (!quadRowSpan(xs, ys, y, lo, hi)) continue;
+      if (y < v.y0 || y > v.y1) continue;
+      if (!quadRowSpan(v.xs, v.ys, y, lo, hi)) continue;
       lo = std::max(lo, c.bbox[0]);
       hi = std::min(hi, c.bbox[2]);
       if (lo > hi) continue;
@@ -186,6 +208,7 @@ int ColorStage::coveredPixels(const Candidate& c) {
 
 Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats) {
   kept_.clear();
+  voters_.clear();
   filtered_.clear();
   order_.clear();
   if (width_ == 0) return kept_.span();
@@ -232,7 +255,11 @@ Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats)
       continue;
     }
     // Step 5: the candidate table; when full the smaller remainder is counted and dropped.
-    if (!kept_.push(c)) stats.add(Counter::DroppedRegions);
+    if (!kept_.push(c)) {
+      stats.add(Counter::DroppedRegions);
+      continue;
+    }
+    voters_.push(voterOf(c));
   }
   return kept_.span();
 }

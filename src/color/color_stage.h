@@ -80,11 +80,21 @@ public:
   int height() const { return height_; }
 
 private:
+  /// What a kept candidate needs to vote, computed once when it is kept (step 4).
+  struct Voter {
+    int classId = -1;
+    bool votes = false;         ///< false for a candidate spanning the frame (spansFrame)
+    int y0 = 0, y1 = 0;         ///< rows its grown rectangle may reach (bbox +- the grow)
+    float xMin = 0, xMax = 0;   ///< x extent of the grown rectangle's corners
+    float xs[4] = {}, ys[4] = {};  ///< the grown rectangle's corners
+  };
+
   bool describe(const ComponentStats& c, Candidate& out, FrameStats& stats);
-  int coveredPixels(const Candidate& c) ;
+  int coveredPixels(const Candidate& c);
   /// True for a candidate covering a quarter of the frame or touching three borders: it
   /// may be ground merged with bricks, and casts no votes.
   bool spansFrame(const Candidate& k) const;
+  Voter voterOf(const Candidate& k) const;
 
   ColorParams params_;
   int width_ = 0, height_ = 0;
@@ -99,6 +109,8 @@ private:
   FixedVector<Candidate> filtered_;
   FixedVector<std::int32_t> order_;
   FixedVector<Candidate> kept_;
+  FixedVector<Voter> voters_;          ///< one per kept_ entry, same index
+  FixedVector<std::int32_t> active_;   ///< voters_ that may cover the candidate being voted on
   FixedVector<std::uint8_t> rowCover_;
 };
 
