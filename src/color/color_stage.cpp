@@ -58,7 +58,7 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
   // Traced on the 8-bit class map, which is equivalent for a connected component (contour.h)
   // and lets the labeller skip painting its 32-bit component map.
   const ContourTrace trace = traceOuterContour(classMap_.view().asConst(), static_cast<std::uint8_t>(c.classId + 1),
-                                               c.startX, c.startY, Span<PointI>(contour_.data(), contour_.capacity()));
+                                               c.startX, c.startY, c.bbox, Span<PointI>(contour_.data(), contour_.capacity()));
   if (trace.truncated) {
     stats.add(Counter::TruncatedContours);
     return false;
@@ -67,7 +67,8 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
   // Step 3b: Douglas-Peucker; a ragged outline needs many lines: texture, not a brick.
   const int vertices = simplifyClosedContourCount(contour, params_.polygonEpsilonPx,
                                                   Span<std::uint8_t>(keep_.data(), keep_.capacity()),
-                                                  Span<std::int32_t>(stack_.data(), stack_.capacity()));
+                                                  Span<std::int32_t>(stack_.data(), stack_.capacity()),
+                                                  params_.maxPolygonVertices);
   if (vertices > params_.maxPolygonVertices) {
     stats.add(Counter::TexturedRegions);
     return false;

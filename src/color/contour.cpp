@@ -38,15 +38,27 @@ void RotatedRect::corners(float xs[4], float ys[4]) const {
 
 namespace {
 
-// One tracer for both label types (component ids, class labels); see contour.h.
-template <typename T>
+// One tracer for both label types (component ids, class labels); see contour.h. Checked
+// tests every probe against the image bounds; without it the caller guarantees that the
+// region keeps a pixel's distance from every border, so each probe (an 8-neighbour of a
+// region pixel) lies inside, and the walk reads through a pointer and fixed offsets. Both
+// variants probe the same pixels in the same order.
+template <bool Checked, typename T>
 ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int startX, int startY, Span<PointI> out) {
   ContourTrace t;
   if (out.empty()) {
     t.truncated = true;
     return t;
   }
-  auto inside = [&](int x, int y) { return labels.contains(x, y) && labels.at(x, y) == id; };
+  const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(labels.strideBytes / sizeof(T));
+  std::ptrdiff_t off[8];
+  for (int k = 0; k < 8; ++k) off[k] = kDx[k] + kDy[k] * stride;
+  // p points at pixel (px, py) of the walk below (kept by the unchecked variant only).
+  const T* p = labels.row(startY) + startX;
+  auto inside = [&](int x, int y, int dir) {
+    if (Checked) return labels.contains(x + kDx[dir], y + kDy[dir]) && labels.at(x + kDx[dir], y + kDy[dir]) == id;
+    return p[off[dir]] == id;
+  };
   out[0] = PointI{startX, startY};
   t.count = 1;
   // Step 1: the first move. The start is the region's first raster pixel, so W, NW, N and NE
@@ -54,7 +66,7 @@ ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int sta
   int d0 = -1;
   for (int k = 0; k < 8; ++k) {
     const int dir = (7 + k) & 7;
-    if (inside(startX + kDx[dir], startY + kDy[dir])) {
+    if (inside(startX, startY, dir)) {
       d0 = dir;
       break;
     }
@@ -66,12 +78,13 @@ ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int sta
   // sweeps clockwise; the region therefore stays on the right and only the outer boundary
   // is followed. Stop on returning to the start about to repeat the first move.
   int px = startX + kDx[d0], py = startY + kDy[d0], d = d0;
+  if (!Checked) p += off[d0];
   for (;;) {
     const int start = (d & 1) == 0 ? (d + 7) & 7 : (d + 6) & 7;
     int nd = -1;
     for (int k = 0; k < 8; ++k) {
       const int dir = (start + k) & 7;
-      if (inside(px + kDx[dir], py + kDy[dir])) {
+      if (inside(px, py, dir)) {
         nd = dir;
         break;
       }
@@ -85,6 +98,7 @@ ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int sta
     out[static_cast<std::size_t>(t.count++)] = PointI{px, py};
     px += kDx[nd];
     py += kDy[nd];
+    if (!Checked) p += off[nd];
     d = nd;
   }
   return t;
@@ -94,16 +108,23 @@ ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int sta
 
 ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std::int32_t id, int startX, int startY,
                                Span<PointI> out) {
-  return traceOuterContourOf(labels, id, startX, startY, out);
+  return traceOuterContourOf<true>(labels, id, startX, startY, out);
 }
 
 ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
                                int startY, Span<PointI> out) {
-  return traceOuterContourOf(classMap, label, startX, startY, out);
+  return traceOuterContourOf<true>(classMap, label, startX, startY, out);
+}
+
+ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
+                               int startY, const int bbox[4], Span<PointI> out) {
+  const bool interior = bbox[0] >= 1 && bbox[1] >= 1 && bbox[2] <= classMap.width - 2 && bbox[3] <= classMap.height - 2;
+  return interior ? traceOuterContourOf<false>(classMap, label, startX, startY, out)
+                  : traceOuterContourOf<true>(classMap, label, startX, startY, out);
 }
 
 int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,
-                               Span<std::int32_t> stack) {
+                               Span<std::int32_t> stack, int stopAbove) {
   const std::size_t n = contour.size();
   if (n <= 2) return static_cast<int>(n);
   if (keep.size() < n || stack.size() < 4 * n) return static_cast<int>(n);  // no scratch: unsimplified
@@ -121,6 +142,9 @@ int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span
   for (std::size_t i = 0; i < n; ++i) keep[i] = 0;
   keep[0] = 1;
   keep[far] = 1;
+  // Every split keeps a point strictly inside its chain, and chains are disjoint, so each
+  // kept point is new: the count only grows, and once past stopAbove it stays past it.
+  int count = 2;
   // Step 2: explicit stack of (first, last) chains; index n stands for point 0 (the wrap).
   const double eps2 = static_cast<double>(epsilonPx) * static_cast<double>(epsilonPx);
   std::size_t top = 0;
@@ -169,12 +193,11 @@ int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span
     }
     if (worst > eps2) {
       keep[at] = 1;
+      if (++count > stopAbove) return count;
       push(i, at);
       push(at, j);
     }
   }
-  int count = 0;
-  for (std::size_t i = 0; i < n; ++i) count += keep[i];
   return count;
 }
 

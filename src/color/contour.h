@@ -2,6 +2,7 @@
 // Outer contour tracing, Douglas-Peucker simplification, convex hull and minimum-area rectangle.
 #pragma once
 
+#include <climits>
 #include <cstdint>
 
 #include "cuboid/image_view.h"
@@ -48,13 +49,20 @@ ContourTrace traceOuterContour(const ImageView<const std::int32_t>& labels, std:
 /// colour stage traces on its 8-bit class map and never needs the 32-bit component map.
 ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
                                int startY, Span<PointI> out);
+/// The same trace given the region's bounding box (x0 y0 x1 y1, inclusive): when the box keeps
+/// one pixel away from every border, no probe can leave the image and the walk skips the
+/// bounds tests. Same points as the overload above.
+ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, std::uint8_t label, int startX,
+                               int startY, const int bbox[4], Span<PointI> out);
 
 /// Douglas-Peucker simplification of a CLOSED contour with tolerance epsilonPx: the first
 /// point and the point farthest from it split the loop into two chains, each simplified with
 /// an explicit stack (no recursion). `keep` (>= contour size) and `stack` (>= 2 x contour
-/// size pairs) are scratch. Returns the polygon's vertex count (1 or 2 for degenerate loops).
+/// size pairs) are scratch. Returns the polygon's vertex count (1 or 2 for degenerate loops),
+/// or, as soon as more than stopAbove vertices are kept, that count (some value > stopAbove):
+/// a caller that rejects polygons of more than stopAbove vertices need not finish them.
 int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,
-                               Span<std::int32_t> stack);
+                               Span<std::int32_t> stack, int stopAbove = INT_MAX);
 
 /// Minimum-area rectangle of the union of pixel squares given as per-row extents: row
 /// y0 + i covers columns [rowMin[i], rowMax[i]] (rows must be non-empty: rowMin <= rowMax).

@@ -323,7 +323,7 @@ std::set<std::pair<int, int>> outerBoundaryReference(const ImageView<const std::
 
 TEST(Contour, VisitsExactlyTheOuterBoundary) {
   std::uint64_t seed = 100;
-  int checked = 0;
+  int checked = 0, interior = 0;
   for (int percent : {40, 60, 85}) {
     for (int rep = 0; rep < 4; ++rep) {
       Grid g = randomGrid(41, 29, 2, percent, rep % 2 == 0, seed++);
@@ -355,11 +355,22 @@ TEST(Contour, VisitsExactlyTheOuterBoundary) {
           ASSERT_EQ(buf2[static_cast<std::size_t>(i)].x, buf[static_cast<std::size_t>(i)].x) << "component " << c.id;
           ASSERT_EQ(buf2[static_cast<std::size_t>(i)].y, buf[static_cast<std::size_t>(i)].y) << "component " << c.id;
         }
+        // And so does the trace given the bounding box (unchecked probes when it is interior).
+        const ContourTrace t3 = traceOuterContour(g.img.view().asConst(), static_cast<std::uint8_t>(c.classId + 1),
+                                                  c.startX, c.startY, c.bbox, Span<PointI>(buf2.data(), buf2.size()));
+        ASSERT_EQ(t3.count, t.count);
+        ASSERT_FALSE(t3.truncated);
+        for (int i = 0; i < t.count; ++i) {
+          ASSERT_EQ(buf2[static_cast<std::size_t>(i)].x, buf[static_cast<std::size_t>(i)].x) << "component " << c.id;
+          ASSERT_EQ(buf2[static_cast<std::size_t>(i)].y, buf[static_cast<std::size_t>(i)].y) << "component " << c.id;
+        }
+        interior += c.bbox[0] >= 1 && c.bbox[1] >= 1 && c.bbox[2] <= g.w - 2 && c.bbox[3] <= g.h - 2;
         ++checked;
       }
     }
   }
   EXPECT_GT(checked, 50);
+  EXPECT_GT(interior, 10);
 }
 
 TEST(Contour, RectangleAndSinglePixel) {
@@ -402,6 +413,19 @@ TEST(Contour, ZigzagNeedsManyVertices) {
                                            Span<std::uint8_t>(keep.data(), keep.size()),
                                            Span<std::int32_t>(stack.data(), stack.size()));
   EXPECT_GT(v, 16);
+  // Stopping once past a limit: some count above it, and the full count whenever that is
+  // within the limit.
+  for (int stop = 3; stop <= v + 2; ++stop) {
+    const int got = simplifyClosedContourCount(Span<const PointI>(buf.data(), static_cast<std::size_t>(t.count)), 3.0f,
+                                               Span<std::uint8_t>(keep.data(), keep.size()),
+                                               Span<std::int32_t>(stack.data(), stack.size()), stop);
+    if (v <= stop) {
+      EXPECT_EQ(got, v) << stop;
+    } else {
+      EXPECT_GT(got, stop) << stop;
+      EXPECT_LE(got, v) << stop;
+    }
+  }
 }
 
 // ---- Minimum-area rectangle ----------------------------------------------------------------
