@@ -979,22 +979,21 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // quarter sigma stays.
   const float upBias = params_.noiseSigmas * sigma < dims.heightM ? 0.1f : 0.25f;
   const float medNoiseUp = medSpread + upBias * sigma;
-  if (!(medianH >= kh - params_.heightToleranceM - medNoise && medianH <= kh + params_.planeDistanceM + medNoiseUp)) {
-    stats.add(Counter::RejectedHeight);
-    verdict(ClusterVerdict::Height);
-    return false;
-  }
-  // Step 10b': the same upper limit on the top's own points. The side faces in the cluster
-  // pull its median down, so a box taller than a brick (the 0.25 m cube, 5 cm higher, at
-  // 3.5-5 m) passes above. The side faces are vertical, so in the ground plane they lie on
-  // the outline, and a side point that noise moved up moved towards the camera, i.e. out
-  // of the outline: the inner half of the rectangle (along both axes) holds top points, and
-  // only those that noise moved down. Their median is that of the top's noise cut below at
-  // the band's lower end (the level's, and half a brick for the first level), which lies
-  // above the top by cutMedian sigma; a brick's top exceeds that by no more than the
-  // median's noise, as above. Fewer than minClusterPoints inside (a plate across the middle,
-  // a small top near the camera): no evidence, no test.
-  if (haveRect) {
+  // Step 10b': the top's own points. The side faces in the cluster pull its median down:
+  // a box taller than a brick (the 0.25 m cube, 5 cm higher, at 3.5-5 m) passes above, and
+  // a brick stacked on a longer one, whose band then also holds the base's exposed top and
+  // both bricks' upper side faces, falls below. The side faces are vertical, so in the
+  // ground plane they lie on the outline, and a side point that noise moved up moved
+  // towards the camera, i.e. out of the outline: the inner half of the rectangle (along
+  // both axes) holds top points, and only those that noise moved down. Their median is
+  // that of the top's noise cut below at the band's lower end (the level's, and half a
+  // brick for the first level), which lies above the top by cutMedian sigma; a brick's top
+  // differs from that by no more than the median's noise, as above. Fewer than
+  // minClusterPoints inside (a plate across the middle, a small top near the camera): no
+  // evidence, and the cluster's median alone decides.
+  bool innerValid = false;
+  float innerMedian = 0, innerExpected = 0, innerSpread = 0;
+  if (haveRect && sigma > 0) {
     const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
     scratch_.clear();
     for (std::size_t k = begin; k < end; ++k) {
@@ -1004,19 +1003,27 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW) scratch_.push(heights_[i]);
     }
     const std::size_t ni = scratch_.size();
-    if (ni >= static_cast<std::size_t>(params_.minClusterPoints) && sigma > 0) {
+    if (ni >= static_cast<std::size_t>(params_.minClusterPoints)) {
       float* const ib = scratch_.data();
       std::nth_element(ib, ib + ni / 2, ib + ni);
       float lo = kh - params_.heightToleranceM - params_.noiseSigmas * sigma;
       if (level == 1) lo = std::max(lo, 0.5f * dims.heightM);
-      const float expected = kh + cutMedian((lo - kh) / sigma) * sigma;
-      const float spread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(ni));
-      if (ib[ni / 2] > expected + params_.planeDistanceM + spread + upBias * sigma) {
-        stats.add(Counter::RejectedHeight);
-        verdict(ClusterVerdict::Height);
-        return false;
-      }
+      innerValid = true;
+      innerMedian = ib[ni / 2];
+      innerExpected = kh + cutMedian((lo - kh) / sigma) * sigma;
+      innerSpread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(ni));
     }
+  }
+  // Low: the cluster's median, or else the top's own (a stacked brick's sides pull the
+  // former down). High: both, each within its own noise.
+  const bool lowOk = medianH >= kh - params_.heightToleranceM - medNoise ||
+                     (innerValid && innerMedian >= innerExpected - params_.heightToleranceM - innerSpread - 0.25f * sigma);
+  const bool highOk = medianH <= kh + params_.planeDistanceM + medNoiseUp &&
+                      (!innerValid || innerMedian <= innerExpected + params_.planeDistanceM + innerSpread + upBias * sigma);
+  if (!lowOk || !highOk) {
+    stats.add(Counter::RejectedHeight);
+    verdict(ClusterVerdict::Height);
+    return false;
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
   // about one sigma, the hull area by noiseSigmas sigma on every side.

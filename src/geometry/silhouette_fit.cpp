@@ -70,6 +70,8 @@ void SilhouetteFit::configure(int colorWidth, int colorHeight) {
   prefix_.init(static_cast<std::size_t>(width_ + 2 * pad + 1) * static_cast<std::size_t>(height_ + 2 * pad));
   spanFirst_.init(static_cast<std::size_t>(height_ + 2 * pad));
   spanLast_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  grownFirst_.init(static_cast<std::size_t>(height_ + 4 * pad));
+  grownLast_.init(static_cast<std::size_t>(height_ + 4 * pad));
 }
 
 std::size_t SilhouetteFit::silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
@@ -166,15 +168,22 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
         gl = std::min(gl, lo[k]);
         gr = std::max(gr, hi[k]);
       }
-      if (gr < gl) continue;
+      if (gr < gl) {
+        grownFirst_[static_cast<std::size_t>(r + bandRows)] = 1;
+        grownLast_[static_cast<std::size_t>(r + bandRows)] = 0;
+        continue;
+      }
     }
     gl -= band;
     gr += band;
     grownSum += row[gr - x0_ + 1] - row[gl - x0_];
+    grownFirst_[static_cast<std::size_t>(r + bandRows)] = gl;
+    grownLast_[static_cast<std::size_t>(r + bandRows)] = gr;
   }
   spanRowFirst_ = rowFirst;
   spanSkip_ = skip;
   spanRows_ = rows;
+  bandRows_ = bandRows;
   *inside = count;
   // (class - background) inside, plus (background - class) in the band.
   return 2 * sum - grownSum;
@@ -189,6 +198,21 @@ SilhouetteScore SilhouetteFit::countSpans(const ImageView<const std::uint8_t>& m
       ++c.inside;
       c.matched += m[x] == label ? 1 : 0;
       c.hidden += m[x] != label && m[x] != 0 ? 1 : 0;
+    }
+  }
+  // The band: the dilation's pixels in the image outside the silhouette's span.
+  for (int r = -bandRows_; r < spanRows_ + bandRows_; ++r) {
+    const int y = spanRowFirst_ + r * rowStep_;
+    if (y < 0 || y >= height_) continue;
+    const std::uint8_t* m = map.row(y);
+    const auto g = static_cast<std::size_t>(r + bandRows_);
+    const bool inRows = r >= 0 && r < spanRows_;
+    const int lo = inRows ? spanFirst_[static_cast<std::size_t>(spanSkip_ + r)] : 1;
+    const int hi = inRows ? spanLast_[static_cast<std::size_t>(spanSkip_ + r)] : 0;
+    for (int x = std::max(0, grownFirst_[g]); x <= std::min(width_ - 1, grownLast_[g]); ++x) {
+      if (x >= lo && x <= hi) continue;
+      ++c.band;
+      c.bandMatched += m[x] == label ? 1 : 0;
     }
   }
   return c;

@@ -31,6 +31,8 @@ struct SilhouetteScore {
   int inside = 0;   ///< silhouette pixels in the image (pixel centres inside the projected box)
   int matched = 0;  ///< of those, pixels of the class
   int hidden = 0;   ///< pixels of another class (maybe in front of the box)
+  int band = 0;         ///< pixels of the band around the silhouette (in the image)
+  int bandMatched = 0;  ///< of those, pixels of the class
   /// The class's share of the silhouette's pixels that are not hidden.
   float agreement() const {
     return inside > hidden ? static_cast<float>(matched) / static_cast<float>(inside - hidden) : 0.0f;
@@ -86,7 +88,9 @@ private:
   FixedVector<std::int32_t> prefix_;
   // The pixel span [first, last] of each silhouette row in evaluate() (first > last: none).
   FixedVector<int> spanFirst_, spanLast_;
-  int spanRowFirst_ = 0, spanSkip_ = 0, spanRows_ = 0;
+  int spanRowFirst_ = 0, spanSkip_ = 0, spanRows_ = 0, bandRows_ = 0;
+  // The dilated span of rows -bandRows_ .. spanRows_ + bandRows_ - 1 (index + bandRows_).
+  FixedVector<int> grownFirst_, grownLast_;
   int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
   int rowStep_ = 1;  // evaluate() reads the window's rows whose index is a multiple of this
 };

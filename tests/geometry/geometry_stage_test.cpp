@@ -764,6 +764,39 @@ TEST(GeometryStage, PartlyHiddenLongTopIsNotConfirmed) {
   EXPECT_GE(offCentre, 2);
 }
 
+// A brick stacked on a brick of its colour, 3.5-4.5 m away: the band of the second level
+// (0.4 m minus the tolerance and 2.5 sigma, about 0.2 m there) also holds both bricks'
+// upper side faces and the base's, and the cluster's median falls to about 0.33 m, below
+// the level's limit. The top's own points (the inner half of its rectangle) still sit at
+// 0.4 m, and they confirm it (with the cluster's median alone, 2 of these 6 were).
+TEST(GeometryStage, StackOfOneColourIsConfirmedByItsTopsOwnPoints) {
+  int confirmed = 0, runs = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox base;
+    base.classId = 3;
+    base.lengthM = 1.8f;
+    base.yawRad = -0.9f + 0.35f * static_cast<float>(k);
+    SynthBox top = base;
+    top.baseM = 0.2f;
+    const float height = 2.6f + 0.2f * static_cast<float>(k % 3);
+    SynthScene scene = sceneWithBrick(height, 0.75f, base);
+    top.b = scene.boxes[0].b;
+    scene.boxes.push_back(top);
+    scene.seed = static_cast<std::uint64_t>(70 + k);
+    if (!fullyInColour(scene, 1)) continue;
+    ++runs;
+    const RoiRun run = runScene(scene, 1, -1, true);
+    for (const Detection& d : run.detections) {
+      if (distance(d.centerM, scene.topCenter(1)) < 0.1f) {
+        ++confirmed;
+        EXPECT_NEAR(d.heightM, 0.33f, 0.06f) << "the cluster's median, yaw " << base.yawRad;
+      }
+    }
+  }
+  ASSERT_GE(runs, 4);
+  EXPECT_GE(confirmed, runs - 1);
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
