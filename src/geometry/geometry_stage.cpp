@@ -1054,6 +1054,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // cluster is cut into that many equal strips, and each strip must pass every test on
     // its own, so a wrong-size box still fails (its strips are not brick tops).
     const int partsGuess = std::max(1, static_cast<int>(std::lround(area / (dims.lengthM * dims.widthM))));
+    // Step 10c'': where the colour fit works (colorFitMinRangeM on), two touching bricks are
+    // told apart by colour first (splitByColour): there depth noise nears a brick's width,
+    // and a cut through the outline may find one of the two or neither. Only on the ground:
+    // from the image alone, two bricks side by side on a second level look much like the
+    // top half of a box twice their height (a 0.4 m green cube in `hard`).
+    if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && range >= params_.colorFitMinRangeM &&
+        splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, out, stats, confirmed))
+      return true;
     // Only where depth still tells a top from its sides: in the silhouette regime a cut
     // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
     if (allowSplit && haveRect && partsGuess >= 2 && !silhouette) {
@@ -1133,8 +1141,6 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     }
   }
 
-  // Step 10e: the detection: the rectangle's centre (not the mean of the points, which
-  // drifts towards the densely sampled near side) at the measured top height.
   // Step 10g: far away a top's outline in depth is good to several centimetres, its colour
   // mask to about one: the brick's box, on the top's plane at its level, is posed so that its
   // image covers the class's mask best (SilhouetteFit), starting from the depth outline and
@@ -1142,17 +1148,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   float fitCa = ca, fitSa = sa;
   bool colorFitted = false;
   if (params_.colorFitMaxShiftM > 0 && !request.classMap.empty() && range >= params_.colorFitMinRangeM) {
-    BoxOnPlane box;
-    for (int a = 0; a < 3; ++a) {
-      box.n[a] = ground_.n[a];
-      box.e1[a] = e1_[a];
-      box.e2[a] = e2_[a];
-    }
-    box.d = ground_.d;
-    box.bottomM = kh - dims.heightM;
-    box.topM = kh;
-    box.lengthM = dims.lengthM;
-    box.widthM = dims.widthM;
+    const BoxOnPlane box = brickBox(dims, kh);
     BoxPose pose{rect.cx, rect.cy, rect.angleRad};
     SilhouetteScore fitScore;
     if (colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1), box,
@@ -1166,35 +1162,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (slot >= 0) debug_.colorFit[slot] = fitScore;
     }
   }
-  Detection det;
-  det.classId = request.classId;
-  const float* nn = ground_.n;
   // The silhouette centre, and the colour fit's, lie at the class's top height (that is
   // where the box was posed; the measured median there is pulled down by the side faces in
   // the cluster).
   const float topH = silhouette || colorFitted ? kh : medianH;
-  const float off = topH - ground_.d;  // point = -d n + a e1 + b e2 + h n
-  for (int a = 0; a < 3; ++a) det.centerM[a] = rect.cx * e1_[a] + rect.cy * e2_[a] + off * nn[a];
-  float cu = 0, cv = 0;
-  reg_.depthPointToColor(Point3f{det.centerM[0], det.centerM[1], det.centerM[2]}, &cu, &cv);
-  det.pixel[0] = cu;
-  det.pixel[1] = cv;
-  det.sizeM[0] = lengthM;
-  det.sizeM[1] = widthM;
-  det.yawRad = rect.angleRad;
+  Detection det = makeDetection(request.classId, rect.cx, rect.cy, topH, rect.angleRad, fitCa, fitSa, lengthM, widthM);
   det.heightM = medianH;
-  // The top face's corners in the colour image, for overlays (not part of the output, so
-  // libm's last bits here cannot make two platforms disagree).
-  {
-    for (int k = 0; k < 4; ++k) {
-      const float su = (k == 0 || k == 3) ? -0.5f : 0.5f, sv = k < 2 ? -0.5f : 0.5f;
-      const float a = rect.cx + su * lengthM * fitCa - sv * widthM * fitSa;
-      const float b = rect.cy + su * lengthM * fitSa + sv * widthM * fitCa;
-      Point3f p{a * e1_[0] + b * e2_[0] + off * nn[0], a * e1_[1] + b * e2_[1] + off * nn[1],
-                a * e1_[2] + b * e2_[2] + off * nn[2]};
-      reg_.depthPointToColor(p, &det.cornersPx[k][0], &det.cornersPx[k][1]);
-    }
-  }
   // Score: 1 for a perfect fit, falling linearly with each relative error.
   const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflateL);
   const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflateW);
@@ -1204,6 +1177,114 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   *confirmed = true;
   if (!out.push(det)) stats.add(Counter::DroppedDetections);
   return true;
+}
+
+bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2],
+                                  float yawRad, float ca, float sa, float lengthM, float widthM, float medianH,
+                                  FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+  // Step 10c'': a top-height cluster about two bricks wide (side by side, shifted along
+  // each other by up to about half a length) or two bricks long (end to end). The class's
+  // box is posed on the colour mask twice, from either half of the outline, and the pair
+  // stands when each fit holds the class (kMinPairAgreement of its pixels), the two
+  // fits stay apart (at least 0.8 of a brick across the cut) and the two silhouettes
+  // explain the mask around them: of their bands, at most kMaxPairUnexplained may be the
+  // class outside both. A box of another size (a 0.45 x 0.3 m box for two red bricks)
+  // leaves its own outline outside them. Both tops are then detections at the level.
+  if (request.classMap.empty() || params_.colorFitMaxShiftM <= 0) return false;
+  constexpr float kMinPairAgreement = 0.85f;
+  constexpr float kMaxPairUnexplained = 0.15f;
+  const auto label = static_cast<std::uint8_t>(request.classId + 1);
+  const BoxOnPlane box = brickBox(dims, kh);
+  for (int sideBySide = 1; sideBySide >= 0; --sideBySide) {
+    const float brick = sideBySide ? dims.widthM : dims.lengthM;
+    const float otherBrick = sideBySide ? dims.lengthM : dims.widthM;
+    const float extent = sideBySide ? widthM : lengthM, other = sideBySide ? lengthM : widthM;
+    // Two bricks across the cut (noise widens a far outline by up to a brick's width), one
+    // along it (side by side: up to half a length longer where they are shifted).
+    if (extent < 1.5f * brick || extent > 2.0f * brick + 2.0f * dims.widthM) continue;
+    const float otherMax = (sideBySide ? 1.5f * otherBrick : otherBrick) + 2.0f * dims.widthM;
+    if (other < 0.75f * otherBrick || other > otherMax) continue;
+    // The cut's direction in the ground basis, and how far along it a half may start off.
+    const float ux = sideBySide ? -sa : ca, uy = sideBySide ? ca : sa;
+    const float reach = params_.colorFitMaxShiftM + 0.5f * std::max(0.0f, other - otherBrick);
+    BoxPose pose[2];
+    SilhouetteScore score[2];
+    bool fitted = true;
+    for (int k = 0; k < 2 && fitted; ++k) {
+      const float off = (k == 0 ? -0.25f : 0.25f) * extent;
+      pose[k] = BoxPose{outline[0] + off * ux, outline[1] + off * uy, yawRad};
+      // Here pixels of another class count against the fit: the pair is a guess that only
+      // the mask can back, and a flat plate of another colour next to a smaller box must
+      // not stand in for the part of a brick the box lacks.
+      fitted = colorFit_.fit(reg_, request.classMap, label, box, reach, &pose[k], &score[k]) &&
+               static_cast<float>(score[k].matched) >= kMinPairAgreement * static_cast<float>(score[k].inside);
+    }
+    if (!fitted) continue;
+    const float apart = (pose[1].a - pose[0].a) * ux + (pose[1].b - pose[0].b) * uy;
+    if (!(std::fabs(apart) >= 0.8f * brick)) continue;
+    const PairBand bands = SilhouetteFit::pairBand(reg_, request.classMap, label, box, pose[0], pose[1], 2);
+    if (bands.band <= 0 || static_cast<float>(bands.unexplained) > kMaxPairUnexplained * static_cast<float>(bands.band))
+      continue;
+    stats.add(Counter::SplitClusters);
+    for (int k = 0; k < 2; ++k) {
+      const float yaw = wrapAxisAngle(pose[k].yawRad);
+      Detection det = makeDetection(request.classId, pose[k].a, pose[k].b, kh, yaw, std::cos(yaw), std::sin(yaw),
+                                    dims.lengthM, dims.widthM);
+      det.heightM = medianH;
+      // The fit's agreement stands for the size match the depth outline could not give.
+      det.score = clamp01(0.5f * (score[k].agreement() + 1.0f - static_cast<float>(bands.unexplained) /
+                                                                  static_cast<float>(bands.band)));
+      if (!out.push(det)) stats.add(Counter::DroppedDetections);
+    }
+    *confirmed = true;
+    return true;
+  }
+  return false;
+}
+
+BoxOnPlane GeometryStage::brickBox(const ClassDims& dims, float topM) const {
+  BoxOnPlane box;
+  for (int a = 0; a < 3; ++a) {
+    box.n[a] = ground_.n[a];
+    box.e1[a] = e1_[a];
+    box.e2[a] = e2_[a];
+  }
+  box.d = ground_.d;
+  box.bottomM = topM - dims.heightM;
+  box.topM = topM;
+  box.lengthM = dims.lengthM;
+  box.widthM = dims.widthM;
+  return box;
+}
+
+Detection GeometryStage::makeDetection(int classId, float a, float b, float topH, float yawRad, float ca, float sa,
+                                       float lengthM, float widthM) const {
+  // Step 10e: the detection: the rectangle's centre (not the mean of the points, which
+  // drifts towards the densely sampled near side) at the top's height.
+  Detection det;
+  det.classId = classId;
+  const float* nn = ground_.n;
+  const float off = topH - ground_.d;  // point = -d n + a e1 + b e2 + h n
+  for (int k = 0; k < 3; ++k) det.centerM[k] = a * e1_[k] + b * e2_[k] + off * nn[k];
+  float cu = 0, cv = 0;
+  reg_.depthPointToColor(Point3f{det.centerM[0], det.centerM[1], det.centerM[2]}, &cu, &cv);
+  det.pixel[0] = cu;
+  det.pixel[1] = cv;
+  det.sizeM[0] = lengthM;
+  det.sizeM[1] = widthM;
+  det.yawRad = yawRad;
+  det.heightM = topH;
+  // The top face's corners in the colour image, for overlays (not part of the output, so
+  // libm's last bits here cannot make two platforms disagree).
+  for (int k = 0; k < 4; ++k) {
+    const float su = (k == 0 || k == 3) ? -0.5f : 0.5f, sv = k < 2 ? -0.5f : 0.5f;
+    const float pa = a + su * lengthM * ca - sv * widthM * sa;
+    const float pb = b + su * lengthM * sa + sv * widthM * ca;
+    Point3f p{pa * e1_[0] + pb * e2_[0] + off * nn[0], pa * e1_[1] + pb * e2_[1] + off * nn[1],
+              pa * e1_[2] + pb * e2_[2] + off * nn[2]};
+    reg_.depthPointToColor(p, &det.cornersPx[k][0], &det.cornersPx[k][1]);
+  }
+  return det;
 }
 
 bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,

@@ -144,6 +144,17 @@ private:
   bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
                     float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
+  // Step 10c'': a cluster of two touching bricks, told apart on the colour mask.
+  bool splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2], float yawRad,
+                     float ca, float sa, float lengthM, float widthM, float medianH, FixedVector<Detection>& out,
+                     FrameStats& stats, bool* confirmed);
+  // The class's box on the current ROI's ground, its top at topM (step 10g).
+  BoxOnPlane brickBox(const ClassDims& dims, float topM) const;
+  // A detection of a top centred at (a, b) in the ground basis, at height topH, its length
+  // axis (ca, sa) at yawRad.
+  Detection makeDetection(int classId, float a, float b, float topH, float yawRad, float ca, float sa, float lengthM,
+                          float widthM) const;
+
   bool configured_ = false;
   bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()
   GeometryParams params_;

@@ -60,6 +60,16 @@ int floorToInt(float x) {
   return i - (x < static_cast<float>(i) ? 1 : 0);
 }
 
+// Whether (x, y) lies inside (or on) the counter-clockwise convex polygon poly[0, n).
+bool insideConvex(const Point2f* poly, std::size_t n, float x, float y) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2f& p = poly[i];
+    const Point2f& q = poly[i + 1 == n ? 0 : i + 1];
+    if ((q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x) < 0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 void SilhouetteFit::configure(int colorWidth, int colorHeight) {
@@ -337,6 +347,47 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   evaluate(reg, box, best, band, &inside);
   *score = countSpans(map, label);
   return true;
+}
+
+PairBand SilhouetteFit::pairBand(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
+                                 std::uint8_t label, const BoxOnPlane& box, const BoxPose& a, const BoxPose& b,
+                                 int bandPx) {
+  PairBand out;
+  Point2f hull[2][9];
+  std::size_t n[2] = {silhouette(reg, box, a, hull[0]), silhouette(reg, box, b, hull[1])};
+  if (n[0] < 3 || n[1] < 3 || map.empty()) return out;
+  const float d = static_cast<float>(bandPx);
+  for (int s = 0; s < 2; ++s) {
+    // The silhouette dilated by a square of bandPx: the hull of its vertices moved by
+    // +-bandPx in x and y.
+    Point2f moved[32], grown[33];
+    for (std::size_t i = 0; i < n[s]; ++i)
+      for (int k = 0; k < 4; ++k)
+        moved[4 * i + static_cast<std::size_t>(k)] =
+            Point2f{hull[s][i].x + ((k & 1) != 0 ? d : -d), hull[s][i].y + ((k & 2) != 0 ? d : -d)};
+    const std::size_t gn = convexHull(Span<Point2f>(moved, 4 * n[s]), Span<Point2f>(grown, 4 * n[s] + 1));
+    if (gn < 3) continue;
+    float uLo = grown[0].x, uHi = grown[0].x, vLo = grown[0].y, vHi = grown[0].y;
+    for (std::size_t i = 1; i < gn; ++i) {
+      uLo = std::min(uLo, grown[i].x);
+      uHi = std::max(uHi, grown[i].x);
+      vLo = std::min(vLo, grown[i].y);
+      vHi = std::max(vHi, grown[i].y);
+    }
+    const int x0 = std::max(0, ceilToInt(uLo)), x1 = std::min(map.width - 1, floorToInt(uHi));
+    const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t* m = map.row(y);
+      const float fy = static_cast<float>(y);
+      for (int x = x0; x <= x1; ++x) {
+        const float fx = static_cast<float>(x);
+        if (!insideConvex(grown, gn, fx, fy) || insideConvex(hull[s], n[s], fx, fy)) continue;
+        ++out.band;
+        if (m[x] == label && !insideConvex(hull[1 - s], n[1 - s], fx, fy)) ++out.unexplained;
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace cuboid

@@ -39,6 +39,13 @@ struct SilhouetteScore {
   }
 };
 
+/// Two boxes side by side, each posed on its own: the band of each silhouette, and its pixels
+/// of the class that the other silhouette does not cover (a third brick, or a larger box).
+struct PairBand {
+  int band = 0;
+  int unexplained = 0;
+};
+
 /// Poses a box so that its image (the convex hull of its eight projected corners) matches
 /// the pixels of one class. Far away a top's outline in depth is good to several
 /// centimetres (the noise is 6-9 cm a point at 5 m), its colour pixels to about one.
@@ -75,6 +82,11 @@ public:
   /// (counter-clockwise, up to 8 vertices); its size.
   static std::size_t silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
                                 Point2f hull[9]);
+
+  /// The bands (bandPx wide) of the silhouettes of `box` at poses a and b, and their
+  /// pixels of `label` that neither silhouette covers. Reads only pixels of `map`.
+  static PairBand pairBand(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
+                           const BoxOnPlane& box, const BoxPose& a, const BoxPose& b, int bandPx);
 
 private:
   // The score of `pose` over the current window (see fit()), with its pixel counts.

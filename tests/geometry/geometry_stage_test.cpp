@@ -797,6 +797,72 @@ TEST(GeometryStage, StackOfOneColourIsConfirmedByItsTopsOwnPoints) {
   EXPECT_GE(confirmed, runs - 1);
 }
 
+// 4.5-5.5 m away, depth noise (2.5 sigma is 0.2-0.3 m) blurs two bricks of one colour side
+// by side into one outline whose width is no longer a clean multiple of the brick's, and
+// the depth cut (step 10c') gives up. The colour mask still shows them: the class's box is
+// posed on either half (step 10c''), both fits hold the class and together explain the
+// mask, and both bricks are confirmed. Without the colour fit, fewer are. A single box of
+// another size (0.45 x 0.3 m, red) is not taken for two red bricks.
+TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
+  int found = 0, foundWithoutColour = 0, pairs = 0;
+  for (int k = 0; k < 6; ++k) {
+    const int classId = 1 + k % 3;
+    const float length = classId == 1 ? 0.6f : (classId == 2 ? 1.2f : 1.8f);
+    SynthScene scene;
+    scene.cameraHeightM = 3.2f + 0.2f * static_cast<float>(k % 2);
+    scene.pitchRad = 0.7f;
+    scene.seed = static_cast<std::uint64_t>(500 + k);
+    const float yaw = -0.6f + 0.25f * static_cast<float>(k);
+    SynthBox left, right;
+    left.classId = right.classId = classId;
+    left.lengthM = right.lengthM = length;
+    left.yawRad = right.yawRad = yaw;
+    const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
+    left.a = s * off;
+    left.b = scene.axisB() - c * off;
+    right.a = -s * off;
+    right.b = scene.axisB() + c * off;
+    scene.boxes = {left, right};
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    ++pairs;
+    int a[4], b[4];
+    scene.colorRoi(0, a);
+    scene.colorRoi(1, b);
+    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    Config noColour = Config::defaults();
+    noColour.geometry.colorFitMaxShiftM = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      const RoiRun run = runRoi(scene, classId, both, true, pass == 0 ? Config::defaults() : noColour);
+      for (std::size_t i = 0; i < 2; ++i) {
+        bool hit = false;
+        for (const Detection& d : run.detections) {
+          if (distance(d.centerM, scene.topCenter(i)) < 0.05f) hit = true;
+        }
+        (pass == 0 ? found : foundWithoutColour) += hit ? 1 : 0;
+      }
+      if (pass == 0) {
+        EXPECT_LE(run.detections.size(), 2u) << "class " << classId << " yaw " << yaw;
+      }
+    }
+  }
+  ASSERT_GE(pairs, 4);
+  EXPECT_GE(found, 2 * pairs - 1);
+  EXPECT_LT(foundWithoutColour, found);
+  std::printf("[ far pairs ] %d pairs: %d bricks found, %d without the colour fit\n", pairs, found, foundWithoutColour);
+  // One red box of 0.45 x 0.3 m, as tall as a brick, at the same ranges.
+  for (int k = 0; k < 4; ++k) {
+    SynthBox box;
+    box.classId = 0;
+    box.lengthM = 0.45f;
+    box.widthM = 0.30f;
+    box.yawRad = -0.5f + 0.3f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(3.2f + 0.2f * static_cast<float>(k % 2), 0.7f, box);
+    scene.seed = static_cast<std::uint64_t>(600 + k);
+    const RoiRun run = runScene(scene, 0, -1, true);
+    EXPECT_TRUE(run.detections.empty()) << "yaw " << box.yawRad << ": " << run.detections.size() << " detections";
+  }
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
