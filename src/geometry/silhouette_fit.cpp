@@ -60,14 +60,29 @@ int floorToInt(float x) {
   return i - (x < static_cast<float>(i) ? 1 : 0);
 }
 
-// Whether (x, y) lies inside (or on) the counter-clockwise convex polygon poly[0, n).
-bool insideConvex(const Point2f* poly, std::size_t n, float x, float y) {
+// The pixel centres of row y inside the convex polygon poly[0, n): first .. last (first >
+// last when none), from the leftmost and rightmost crossings of its edges with the row.
+void rowSpan(const Point2f* poly, std::size_t n, int y, int* first, int* last) {
+  const float fy = static_cast<float>(y);
+  float xl = 1e30f, xr = -1e30f;
   for (std::size_t i = 0; i < n; ++i) {
     const Point2f& p = poly[i];
     const Point2f& q = poly[i + 1 == n ? 0 : i + 1];
-    if ((q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x) < 0) return false;
+    if ((p.y < fy && q.y < fy) || (p.y > fy && q.y > fy)) continue;
+    if (p.y == q.y) {
+      xl = std::min(xl, std::min(p.x, q.x));
+      xr = std::max(xr, std::max(p.x, q.x));
+      continue;
+    }
+    const float x = p.x + (fy - p.y) * (q.x - p.x) / (q.y - p.y);
+    xl = std::min(xl, x);
+    xr = std::max(xr, x);
   }
-  return true;
+  *first = 1;
+  *last = 0;
+  if (xr < xl) return;
+  *first = ceilToInt(xl);
+  *last = floorToInt(xr);
 }
 
 }  // namespace
@@ -269,8 +284,11 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   y1_ = std::min(height_ - 1 + pad, ceilToInt(vHi) + pad);
   if (x1_ < x0_ || y1_ < y0_) return false;
   const int ww = x1_ - x0_ + 1;
-  // Columns x0_ .. x1_, of which inLo .. inHi lie in the image (the rest is padding).
+  // Columns x0_ .. x1_, of which inLo .. inHi lie in the image (the rest is padding). A
+  // pixel's term by table: +1 the class, -1 none, 0 another class.
   const int inLo = std::max(0, x0_), inHi = std::min(width_ - 1, x1_);
+  std::int32_t term[256];
+  for (int v = 0; v < 256; ++v) term[v] = v == label ? 1 : (v == 0 ? -1 : 0);
   for (int y = y0_; y <= y1_; ++y) {
     if ((y % rowStep_ + rowStep_) % rowStep_ != 0) continue;  // a row evaluate() never reads
     std::int32_t* row = prefix_.data() + static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(ww + 1);
@@ -281,7 +299,7 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
       for (; x < inLo; ++x) row[x - x0_ + 1] = --acc;
       const std::uint8_t* m = map.row(y);
       for (; x <= inHi; ++x) {
-        acc += m[x] == label ? 1 : (m[x] == 0 ? -1 : 0);
+        acc += term[m[x]];
         row[x - x0_ + 1] = acc;
       }
     }
@@ -367,23 +385,23 @@ PairBand SilhouetteFit::pairBand(const DepthRegistration& reg, const ImageView<c
             Point2f{hull[s][i].x + ((k & 1) != 0 ? d : -d), hull[s][i].y + ((k & 2) != 0 ? d : -d)};
     const std::size_t gn = convexHull(Span<Point2f>(moved, 4 * n[s]), Span<Point2f>(grown, 4 * n[s] + 1));
     if (gn < 3) continue;
-    float uLo = grown[0].x, uHi = grown[0].x, vLo = grown[0].y, vHi = grown[0].y;
+    float vLo = grown[0].y, vHi = grown[0].y;
     for (std::size_t i = 1; i < gn; ++i) {
-      uLo = std::min(uLo, grown[i].x);
-      uHi = std::max(uHi, grown[i].x);
       vLo = std::min(vLo, grown[i].y);
       vHi = std::max(vHi, grown[i].y);
     }
-    const int x0 = std::max(0, ceilToInt(uLo)), x1 = std::min(map.width - 1, floorToInt(uHi));
     const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
     for (int y = y0; y <= y1; ++y) {
+      // Each polygon's pixel span on this row (first > last: none).
+      int g0 = 0, g1 = -1, h0 = 0, h1 = -1, o0 = 0, o1 = -1;
+      rowSpan(grown, gn, y, &g0, &g1);
+      rowSpan(hull[s], n[s], y, &h0, &h1);
+      rowSpan(hull[1 - s], n[1 - s], y, &o0, &o1);
       const std::uint8_t* m = map.row(y);
-      const float fy = static_cast<float>(y);
-      for (int x = x0; x <= x1; ++x) {
-        const float fx = static_cast<float>(x);
-        if (!insideConvex(grown, gn, fx, fy) || insideConvex(hull[s], n[s], fx, fy)) continue;
+      for (int x = std::max(0, g0); x <= std::min(map.width - 1, g1); ++x) {
+        if (x >= h0 && x <= h1) continue;
         ++out.band;
-        if (m[x] == label && !insideConvex(hull[1 - s], n[1 - s], fx, fy)) ++out.unexplained;
+        if (m[x] == label && !(x >= o0 && x <= o1)) ++out.unexplained;
       }
     }
   }
