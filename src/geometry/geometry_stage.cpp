@@ -334,6 +334,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
   undersizedTop_ = false;
+  cutByBox_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
   if (!configured_ || depth.empty() || depth.width != calib.depth.width || depth.height != calib.depth.height ||
@@ -785,28 +786,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     if (slot >= 0) debug_.verdicts[slot] = v;
   };
 
-  // Step 10a: a top cut by the ROI or image border is not fully seen; its rectangle and
-  // centre would drift, so it is rejected (the detector reports it as a region).
-  const float margin = static_cast<float>(params_.edgeMarginPx);
-  const float cw = static_cast<float>(calib.color.width - 1) - margin, ch = static_cast<float>(calib.color.height - 1) - margin;
   double sumX = 0, sumY = 0, sumZ = 0;
-  bool partial = false;
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = order_[k];
     sumX += static_cast<double>(points_[i].x);
     sumY += static_cast<double>(points_[i].y);
     sumZ += static_cast<double>(points_[i].z);
-    const Point2f& px = colorPx_[i];
-    if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
-    const int cell = static_cast<int>(cellOf_[i]);
-    const int gx = cell % gridW_, gy = cell / gridW_;
-    const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
-    for (const auto& q : nb) {
-      if (q[0] < 0 || q[1] < 0 || q[0] >= gridW_ || q[1] >= gridH_ ||
-          cells_[static_cast<std::size_t>(q[1]) * static_cast<std::size_t>(gridW_) + static_cast<std::size_t>(q[0])] ==
-              PointGrid::kOutside)
-        partial = true;
-    }
   }
   const auto zc = static_cast<float>(sumZ / static_cast<double>(count));
   const float sigma = sigmaAt(zc);
@@ -825,6 +810,38 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const float kh = static_cast<float>(level) * dims.heightM;
   const float medSpread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count));  // white part
   const float medNoise = medSpread + 0.25f * sigma;
+
+  // Step 10a: a top cut by the ROI or image border is not fully seen; its rectangle and
+  // centre would drift, so it is rejected (the detector reports it as a region). Only the
+  // points near the top's height count (those of the outline, step 10c): the side faces
+  // below a fully seen top may well run out of an oblique view's image.
+  bool partial = false, imageEdge = false;
+  {
+    const float margin = static_cast<float>(params_.edgeMarginPx);
+    const float cw = static_cast<float>(calib.color.width - 1) - margin;
+    const float ch = static_cast<float>(calib.color.height - 1) - margin;
+    std::size_t nearTop = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t i = order_[k];
+      nearTop += heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z) ? 1 : 0;
+    }
+    const bool all = nearTop < static_cast<std::size_t>(params_.minClusterPoints);
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t i = order_[k];
+      if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
+      const Point2f& px = colorPx_[i];
+      if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) imageEdge = true;
+      const int cell = static_cast<int>(cellOf_[i]);
+      const int gx = cell % gridW_, gy = cell / gridW_;
+      const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
+      for (const auto& q : nb) {
+        if (q[0] < 0 || q[1] < 0 || q[0] >= gridW_ || q[1] >= gridH_ ||
+            cells_[static_cast<std::size_t>(q[1]) * static_cast<std::size_t>(gridW_) + static_cast<std::size_t>(q[0])] ==
+                PointGrid::kOutside)
+          partial = true;
+      }
+    }
+  }
 
   // Step 10c: outline in the ground plane. The minimum-area rectangle of the convex hull
   // gives the orientation; its extents come from quantiles of the points along those
@@ -948,10 +965,15 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.widthM[slot] = widthM;
     debug_.heightM[slot] = medianH;
   }
+  partial = partial || imageEdge;
   if (partial) {
     // Cut by the box's border at a top's height: possibly a piece of a top that continues
-    // beyond the box (see lastRoiHadUndersizedTop()).
-    if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) undersizedTop_ = true;
+    // beyond the box (see lastRoiHadUndersizedTop()), or, cut by the box alone, a top that a
+    // larger box would hold whole (see lastRoiHadTopCutByBox()).
+    if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) {
+      undersizedTop_ = true;
+      if (!imageEdge) cutByBox_ = true;
+    }
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
     return false;

@@ -863,6 +863,54 @@ TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
   }
 }
 
+// The lowest image row of box i's top face (its four upper corners), colour pixels.
+float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
+  const SynthBox& k = scene.boxes[i];
+  const float c = std::cos(k.yawRad), s = std::sin(k.yawRad);
+  float bottom = -1e9f;
+  for (int corner = 0; corner < 4; ++corner) {
+    const float la = ((corner & 1) ? 0.5f : -0.5f) * k.lengthM, lb = ((corner & 2) ? 0.5f : -0.5f) * k.widthM;
+    const Point3f p = scene.at(k.a + c * la - s * lb, k.b + s * la + c * lb, k.baseM + k.heightM);
+    const Eigen::Vector3f pc = transformPoint(scene.calib.depthToColor, Eigen::Vector3f(p.x, p.y, p.z));
+    bottom = std::max(bottom, projectPoint(scene.calib.color, pc).y());
+  }
+  return bottom;
+}
+
+// An oblique view of a brick near the bottom of the image: its top face is whole in the
+// image, its near side face runs out of it. Only the points near the top's height decide
+// whether a top is cut (step 10a), so it is confirmed.
+TEST(GeometryStage, ATopIsWholeWhenOnlyItsSideLeavesTheImage) {
+  int placed = 0, confirmed = 0;
+  for (int k = 0; k < 4; ++k) {
+    SynthBox orange;
+    orange.classId = 3;
+    orange.lengthM = 1.8f;
+    orange.yawRad = -0.1f + 0.07f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(2.0f, 0.6f, orange);
+    scene.seed = static_cast<std::uint64_t>(90 + k);
+    const float h = static_cast<float>(scene.calib.color.height);
+    // Move the brick towards the camera until its top face's lowest corner is 10-13 px
+    // above the bottom row: the upper half of its near side face, inside the height band
+    // of the top's cluster, then reaches the image's border.
+    const float b0 = scene.boxes[0].b;
+    bool found = false;
+    for (int step = 0; step < 800 && !found; ++step) {
+      scene.boxes[0].b = b0 - 0.0025f * static_cast<float>(step);
+      int roi[4];
+      scene.colorRoi(0, roi, 0.0f, 0);
+      const float row = topFaceBottomRow(scene, 0);
+      found = roi[3] >= scene.calib.color.height - 1 && row >= h - 13.0f && row <= h - 10.0f;
+    }
+    if (!found) continue;
+    ++placed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    for (const Detection& d : run.detections) confirmed += distance(d.centerM, scene.topCenter(0)) < 0.05f ? 1 : 0;
+  }
+  ASSERT_GE(placed, 3);
+  EXPECT_EQ(confirmed, placed);
+}
+
 TEST(GeometryStage, SameSeedSameResult) {
   SynthBox blue;
   blue.classId = 2;
