@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace cuboid {
 namespace {
@@ -25,6 +26,8 @@ constexpr int kMaxBandPx = 8;
 // box's height in the image, at a fraction of the cost for a near box.
 constexpr int kRowsRead = 48;
 constexpr int kMaxRowStep = 8;
+// Evaluations a fit() may make: the first, six a round, one per narrower band, the last.
+constexpr int kMaxEvaluations = 1 + 6 * kMaxRounds + 8 + 1;
 
 // The eight corners of `box` at `pose`, projected into the colour image.
 int projectCorners(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, float growM,
@@ -85,6 +88,33 @@ void rowSpan(const Point2f* poly, std::size_t n, int y, int* first, int* last) {
   *last = floorToInt(xr);
 }
 
+// convexHull (brick_fit.h) of eight points, the same vertices in the same order: the points
+// sorted by (x, then y) and Andrew's monotone chain with the same float turn test. (Points
+// that compare equal in the sort are equal in both coordinates, so the order among them
+// does not matter.) Without the generic sort it costs a fraction.
+float turn(const Point2f& o, const Point2f& a, const Point2f& b) {
+  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+std::size_t hullOf8(Point2f pts[8], Point2f hull[9]) {
+  for (int i = 1; i < 8; ++i) {
+    const Point2f p = pts[i];
+    int k = i;
+    for (; k > 0 && (p.x < pts[k - 1].x || (p.x == pts[k - 1].x && p.y < pts[k - 1].y)); --k) pts[k] = pts[k - 1];
+    pts[k] = p;
+  }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < 8; ++i) {
+    while (k >= 2 && turn(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  const std::size_t lower = k + 1;
+  for (std::size_t i = 7; i-- > 0;) {
+    while (k >= lower && turn(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  return k - 1;  // the last point repeats the first
+}
+
 }  // namespace
 
 void SilhouetteFit::configure(int colorWidth, int colorHeight) {
@@ -97,6 +127,76 @@ void SilhouetteFit::configure(int colorWidth, int colorHeight) {
   spanLast_.init(static_cast<std::size_t>(height_ + 2 * pad));
   grownFirst_.init(static_cast<std::size_t>(height_ + 4 * pad));
   grownLast_.init(static_cast<std::size_t>(height_ + 4 * pad));
+  crossA_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  crossB_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  builtLo_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  builtHi_.init(static_cast<std::size_t>(height_ + 2 * pad));
+  scored_.init(static_cast<std::size_t>(kMaxEvaluations));
+}
+
+void SilhouetteFit::extendRow(std::size_t j, int iLo, int iHi) {
+  std::int32_t* const row = prefix_.data() + j * stride_;
+  int& lo = builtLo_[j];
+  int& hi = builtHi_[j];
+  if (lo > hi) {
+    row[iLo] = 0;
+    lo = hi = iLo;
+  }
+  // Prefix index i follows column x0_ + i - 1: its term is +1 for the class, -1 for none
+  // (and for the padding outside the image), 0 for another class.
+  const int y = y0_ + static_cast<int>(j);
+  const bool inImage = y >= 0 && y < height_;
+  const std::uint8_t* const m = inImage ? map_.row(y) : nullptr;
+  const int inLo = inImage ? 0 : width_, inHi = inImage ? width_ - 1 : width_ - 1;  // columns of the image
+  if (iHi > hi) {
+    std::int32_t acc = row[hi];
+    int x = x0_ + hi;  // the column of prefix index hi + 1
+    const int xEnd = x0_ + iHi - 1;
+    for (; x <= std::min(xEnd, inLo - 1); ++x) row[x - x0_ + 1] = --acc;
+    for (; x <= std::min(xEnd, inHi); ++x) {
+      acc += term_[m[x]];
+      row[x - x0_ + 1] = acc;
+    }
+    for (; x <= xEnd; ++x) row[x - x0_ + 1] = --acc;
+    hi = iHi;
+  }
+  if (iLo < lo) {
+    std::int32_t acc = row[lo];
+    int x = x0_ + lo - 1;  // the column of prefix index lo
+    const int xEnd = x0_ + iLo;
+    for (; x >= std::max(xEnd, inHi + 1); --x) row[x - x0_] = ++acc;
+    for (; x >= std::max(xEnd, inLo); --x) {
+      acc -= term_[m[x]];
+      row[x - x0_] = acc;
+    }
+    for (; x >= xEnd; --x) row[x - x0_] = ++acc;
+    lo = iLo;
+  }
+}
+
+void SilhouetteFit::remember(const BoxPose& pose, int band, int score) {
+  Scored e{};
+  std::memcpy(&e.a, &pose.a, sizeof e.a);
+  std::memcpy(&e.b, &pose.b, sizeof e.b);
+  std::memcpy(&e.yaw, &pose.yawRad, sizeof e.yaw);
+  e.band = band;
+  e.score = score;
+  scored_.push(e);  // (full only past kMaxEvaluations, which fit() never makes)
+}
+
+int SilhouetteFit::scoreOf(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band) {
+  std::uint32_t a = 0, b = 0, yaw = 0;
+  std::memcpy(&a, &pose.a, sizeof a);
+  std::memcpy(&b, &pose.b, sizeof b);
+  std::memcpy(&yaw, &pose.yawRad, sizeof yaw);
+  for (std::size_t i = scored_.size(); i-- > 0;) {
+    const Scored& e = scored_[i];
+    if (e.a == a && e.b == b && e.yaw == yaw && e.band == band) return e.score;
+  }
+  int inside = 0;
+  const int score = evaluate(reg, box, pose, band, &inside);
+  remember(pose, band, score);
+  return score;
 }
 
 std::size_t SilhouetteFit::silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
@@ -108,10 +208,11 @@ std::size_t SilhouetteFit::silhouette(const DepthRegistration& reg, const BoxOnP
 
 int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band,
                             int* inside) {
-  Point2f hull[9];
-  const std::size_t n = silhouette(reg, box, pose, hull);
+  Point2f corners[8], hull[9];
   *inside = 0;
   spanRows_ = 0;
+  if (projectCorners(reg, box, pose, 0.0f, corners) != 8) return -(1 << 30);
+  const std::size_t n = hullOf8(corners, hull);
   if (n < 3) return -(1 << 30);
   // Step 1: the silhouette's pixel span of every row (pixel centres inside the convex hull):
   // from its top vertex, one walker goes round each way down to the bottom vertex, and a
@@ -127,32 +228,40 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
   rowFirst += (rowStep_ - rowFirst % rowStep_) % rowStep_;  // rowFirst >= 0
   const int rowLast = std::min(y1_ - pad, floorToInt(hull[bottom].y));
   if (rowLast < rowFirst) return -(1 << 30);
-  std::size_t fwd = top, back = top;  // the walkers' current edges start here
-  const auto next = [n](std::size_t i) { return i + 1 == n ? 0 : i + 1; };
-  const auto prev = [n](std::size_t i) { return i == 0 ? n - 1 : i - 1; };
-  const auto crossing = [](const Point2f& p, const Point2f& q, float y) {
-    const float dy = q.y - p.y;
-    return dy > 0 || dy < 0 ? p.x + (y - p.y) * (q.x - p.x) / dy : q.x;
-  };
+  const int rowsAll = (rowLast - rowFirst) / rowStep_ + 1;
+  // The two chains from the top vertex to the bottom one (forwards and backwards round the
+  // hull), and each walker's crossing of every row read.
+  Point2f chain[2][9];
+  int chainSize[2] = {0, 0};
+  for (int w = 0; w < 2; ++w) {
+    std::size_t i = top;
+    chain[w][chainSize[w]++] = hull[i];
+    while (i != bottom) {
+      i = w == 0 ? (i + 1 == n ? 0 : i + 1) : (i == 0 ? n - 1 : i - 1);
+      chain[w][chainSize[w]++] = hull[i];
+    }
+  }
+  walkChain(chain[0], chainSize[0], rowFirst, rowsAll, crossA_.data());
+  walkChain(chain[1], chainSize[1], rowFirst, rowsAll, crossB_.data());
   int* const first = spanFirst_.data();
   int* const last = spanLast_.data();
-  for (int y = rowFirst; y <= rowLast; y += rowStep_) {
-    const float fy = static_cast<float>(y);
-    while (fwd != bottom && hull[next(fwd)].y < fy) fwd = next(fwd);
-    while (back != bottom && hull[prev(back)].y < fy) back = prev(back);
-    const float xa = fwd == bottom ? hull[bottom].x : crossing(hull[fwd], hull[next(fwd)], fy);
-    const float xb = back == bottom ? hull[bottom].x : crossing(hull[back], hull[prev(back)], fy);
-    const float xl = std::min(xa, xb), xr = std::max(xa, xb);
-    const auto r = static_cast<std::size_t>((y - rowFirst) / rowStep_);
-    first[r] = std::max(x0_ + kMaxBandPx, ceilToInt(xl));
-    last[r] = std::min(x1_ - kMaxBandPx, floorToInt(xr));
+  {
+    const float* const xa = crossA_.data();
+    const float* const xb = crossB_.data();
+    const int minFirst = x0_ + kMaxBandPx, maxLast = x1_ - kMaxBandPx;
+    for (int r = 0; r < rowsAll; ++r) {
+      const float xl = xb[r] < xa[r] ? xb[r] : xa[r];  // std::min(xa, xb)
+      const float xr = xa[r] < xb[r] ? xb[r] : xa[r];  // std::max(xa, xb)
+      first[r] = std::max(minFirst, ceilToInt(xl));
+      last[r] = std::min(maxLast, floorToInt(xr));
+    }
   }
   // Step 2: the sums over the silhouette and over its dilation by a square of `band`
   // pixels (a row's span widened by `band` and joined with those of the `band` rows either
   // side): the band between the two should hold none of the class. The window has room
   // for the band on every side (the spans are clamped inside it by kMaxBandPx).
   // Rows without a pixel centre inside (slivers at the top and bottom vertex) are dropped.
-  int skip = 0, rows = (rowLast - rowFirst) / rowStep_ + 1;
+  int skip = 0, rows = rowsAll;
   while (rows > 0 && last[skip] < first[skip]) {
     ++skip;
     --rows;
@@ -173,37 +282,77 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
     if (hi[r] > hi[rightmost]) rightmost = r;
     gaps = gaps || hi[r] < lo[r];
   }
-  const std::size_t stride = static_cast<std::size_t>(x1_ - x0_ + 2);
   int sum = 0, count = 0, grownSum = 0;
   const int bandRows = (band + rowStep_ - 1) / rowStep_;  // the band's height in rows read
-  for (int r = -bandRows; r < rows + bandRows; ++r) {
-    const std::int32_t* row = prefix_.data() + static_cast<std::size_t>(rowFirst + r * rowStep_ - y0_) * stride;
-    if (r >= 0 && r < rows && hi[r] >= lo[r]) {
-      sum += row[hi[r] - x0_ + 1] - row[lo[r] - x0_];
-      count += hi[r] - lo[r] + 1;
+  int* const grownFirst = grownFirst_.data() + bandRows;  // indexed by r
+  int* const grownLast = grownLast_.data() + bandRows;
+  const std::size_t j0 = static_cast<std::size_t>(rowFirst - y0_);  // the window row of r = 0
+  const auto windowRow = [&](int r) {
+    return j0 + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(r) * rowStep_);
+  };
+  if (!gaps) {
+    // Every row r in 0 .. rows - 1 has a span, and the dilated span of row r reaches as far
+    // as the rows r - bandRows .. r + bandRows (clipped to the silhouette's) nearest the
+    // leftmost and rightmost one.
+    for (int r = -bandRows; r < rows + bandRows; ++r) {
+      const std::size_t j = windowRow(r);
+      const int gl = lo[std::max(r - bandRows, std::min(r + bandRows, leftmost))] - band;
+      const int gr = hi[std::max(r - bandRows, std::min(r + bandRows, rightmost))] + band;
+      const bool spanned = r >= 0 && r < rows;
+      // The prefix indices this row reads: gl - x0_, gr - x0_ + 1 and those of its span.
+      int iLo = std::min(gl, gr + 1) - x0_, iHi = std::max(gl, gr + 1) - x0_;
+      if (spanned) {
+        iLo = std::min(iLo, lo[r] - x0_);
+        iHi = std::max(iHi, hi[r] - x0_ + 1);
+      }
+      if (iLo < builtLo_[j] || iHi > builtHi_[j]) extendRow(j, iLo, iHi);
+      const std::int32_t* const row = prefix_.data() + j * stride_ - x0_;  // row[x + 1] - row[x0]: x0 .. x
+      if (spanned) {
+        sum += row[hi[r] + 1] - row[lo[r]];
+        count += hi[r] - lo[r] + 1;
+      }
+      grownSum += row[gr + 1] - row[gl];
+      grownFirst[r] = gl;
+      grownLast[r] = gr;
     }
-    const int k0 = std::max(0, r - bandRows), k1 = std::min(rows - 1, r + bandRows);
-    int gl = 1 << 30, gr = -(1 << 30);
-    if (!gaps) {
-      gl = lo[std::max(k0, std::min(k1, leftmost))];
-      gr = hi[std::max(k0, std::min(k1, rightmost))];
-    } else {
+  } else {
+    for (int r = -bandRows; r < rows + bandRows; ++r) {
+      const std::size_t j = windowRow(r);
+      const bool spanned = r >= 0 && r < rows && hi[r] >= lo[r];
+      const int k0 = std::max(0, r - bandRows), k1 = std::min(rows - 1, r + bandRows);
+      int gl = 1 << 30, gr = -(1 << 30);
       for (int k = k0; k <= k1; ++k) {
         if (hi[k] < lo[k]) continue;
         gl = std::min(gl, lo[k]);
         gr = std::max(gr, hi[k]);
       }
-      if (gr < gl) {
-        grownFirst_[static_cast<std::size_t>(r + bandRows)] = 1;
-        grownLast_[static_cast<std::size_t>(r + bandRows)] = 0;
+      const bool grownEmpty = gr < gl;
+      gl -= band;
+      gr += band;
+      int iLo = 1 << 30, iHi = -(1 << 30);
+      if (!grownEmpty) {
+        iLo = gl - x0_;
+        iHi = gr - x0_ + 1;
+      }
+      if (spanned) {
+        iLo = std::min(iLo, lo[r] - x0_);
+        iHi = std::max(iHi, hi[r] - x0_ + 1);
+      }
+      if (iLo <= iHi && (iLo < builtLo_[j] || iHi > builtHi_[j])) extendRow(j, iLo, iHi);
+      const std::int32_t* const row = prefix_.data() + j * stride_ - x0_;
+      if (spanned) {
+        sum += row[hi[r] + 1] - row[lo[r]];
+        count += hi[r] - lo[r] + 1;
+      }
+      if (grownEmpty) {
+        grownFirst[r] = 1;
+        grownLast[r] = 0;
         continue;
       }
+      grownSum += row[gr + 1] - row[gl];
+      grownFirst[r] = gl;
+      grownLast[r] = gr;
     }
-    gl -= band;
-    gr += band;
-    grownSum += row[gr - x0_ + 1] - row[gl - x0_];
-    grownFirst_[static_cast<std::size_t>(r + bandRows)] = gl;
-    grownLast_[static_cast<std::size_t>(r + bandRows)] = gr;
   }
   spanRowFirst_ = rowFirst;
   spanSkip_ = skip;
@@ -212,6 +361,34 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
   *inside = count;
   // (class - background) inside, plus (background - class) in the band.
   return 2 * sum - grownSum;
+}
+
+void SilhouetteFit::walkChain(const Point2f* chain, int size, int rowFirst, int rows, float* out) const {
+  // A walker on edge i (chain[i] to chain[i + 1]) moves on while the edge ends above the
+  // row (chain[i + 1].y < y); its crossing with the row is then on that edge, or the
+  // bottom vertex's x once it got there. The rows an edge serves are those down to its
+  // end (y <= chain[i + 1].y, that is y <= floor(chain[i + 1].y) for integer y), and its
+  // crossings run as one loop over them.
+  int i = 0, r = 0;
+  while (r < rows) {
+    const int y = rowFirst + r * rowStep_;
+    const float fy = static_cast<float>(y);
+    while (i != size - 1 && chain[i + 1].y < fy) ++i;
+    if (i == size - 1) {
+      for (; r < rows; ++r) out[r] = chain[size - 1].x;
+      return;
+    }
+    const Point2f p = chain[i], q = chain[i + 1];
+    const int rEnd = std::min(rows - 1, r + (floorToInt(q.y) - y) / rowStep_);
+    const float dy = q.y - p.y;
+    if (dy > 0 || dy < 0) {
+      const float dx = q.x - p.x;
+      for (int k = r; k <= rEnd; ++k) out[k] = p.x + (static_cast<float>(rowFirst + k * rowStep_) - p.y) * dx / dy;
+    } else {
+      for (int k = r; k <= rEnd; ++k) out[k] = q.x;
+    }
+    r = rEnd + 1;
+  }
 }
 
 SilhouetteScore SilhouetteFit::countSpans(const ImageView<const std::uint8_t>& map, std::uint8_t label) const {
@@ -283,28 +460,16 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   x1_ = std::min(width_ - 1 + kMaxBandPx, ceilToInt(uHi) + kMaxBandPx);
   y1_ = std::min(height_ - 1 + pad, ceilToInt(vHi) + pad);
   if (x1_ < x0_ || y1_ < y0_) return false;
-  const int ww = x1_ - x0_ + 1;
-  // Columns x0_ .. x1_, of which inLo .. inHi lie in the image (the rest is padding). A
-  // pixel's term by table: +1 the class, -1 none, 0 another class.
-  const int inLo = std::max(0, x0_), inHi = std::min(width_ - 1, x1_);
-  std::int32_t term[256];
-  for (int v = 0; v < 256; ++v) term[v] = v == label ? 1 : (v == 0 ? -1 : 0);
-  for (int y = y0_; y <= y1_; ++y) {
-    if ((y % rowStep_ + rowStep_) % rowStep_ != 0) continue;  // a row evaluate() never reads
-    std::int32_t* row = prefix_.data() + static_cast<std::size_t>(y - y0_) * static_cast<std::size_t>(ww + 1);
-    std::int32_t acc = 0;
-    row[0] = 0;
-    int x = x0_;
-    if (y >= 0 && y < height_) {
-      for (; x < inLo; ++x) row[x - x0_ + 1] = --acc;
-      const std::uint8_t* m = map.row(y);
-      for (; x <= inHi; ++x) {
-        acc += term[m[x]];
-        row[x - x0_ + 1] = acc;
-      }
-    }
-    for (; x <= x1_; ++x) row[x - x0_ + 1] = --acc;
+  // The prefix sums (built by evaluate() where it reads them): columns x0_ .. x1_, a pixel's
+  // term by table (+1 the class, -1 none, 0 another class).
+  stride_ = static_cast<std::size_t>(x1_ - x0_ + 2);
+  map_ = map;
+  for (int v = 0; v < 256; ++v) term_[v] = v == label ? 1 : (v == 0 ? -1 : 0);
+  for (int j = 0; j <= y1_ - y0_; ++j) {
+    builtLo_[static_cast<std::size_t>(j)] = 1;
+    builtHi_[static_cast<std::size_t>(j)] = 0;
   }
+  scored_.clear();
 
   const BoxPose start = *pose;
   // Pixels a metre at the box (its centre's depth; the two cameras' depths differ by mm).
@@ -320,6 +485,7 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   int inside = 0;
   int bestScore = evaluate(reg, box, best, band, &inside);
   if (inside == 0) return false;
+  remember(best, band, bestScore);
   const float yawPerM = 1.0f / std::max(0.05f, 0.5f * box.lengthM);
   const float ax = std::cos(start.yawRad), ay = std::sin(start.yawRad);
   // Each round tries the six moves, the last successful one first, and takes the first
@@ -345,7 +511,7 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
       }
       const float da = c.a - start.a, db = c.b - start.b;
       if (da * da + db * db > maxShiftM * maxShiftM || std::fabs(c.yawRad - start.yawRad) > maxYaw) continue;
-      const int sc = evaluate(reg, box, c, band, &inside);
+      const int sc = scoreOf(reg, box, c, band);
       if (sc > bestScore) {
         bestScore = sc;
         best = c;
@@ -359,6 +525,7 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
     if (narrower != band) {
       band = narrower;
       bestScore = evaluate(reg, box, best, band, &inside);
+      remember(best, band, bestScore);
     }
   }
   *pose = best;

@@ -91,13 +91,40 @@ public:
 private:
   // The score of `pose` over the current window (see fit()), with its pixel counts.
   int evaluate(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band, int* inside);
+  // evaluate() for a candidate of the search: a pose (bit for bit) and band already scored
+  // in this fit() give the score they had (evaluate() is a function of them alone within a
+  // fit), without the work; every pose scored is remembered.
+  int scoreOf(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band);
+  void remember(const BoxPose& pose, int band, int score);
   // The counts over the spans of the last evaluate().
   SilhouetteScore countSpans(const ImageView<const std::uint8_t>& map, std::uint8_t label) const;
+  // Extends the prefix sums of window row `j` (image row y0_ + j) to cover the prefix
+  // indices iLo .. iHi (see prefix_).
+  void extendRow(std::size_t j, int iLo, int iHi);
 
   int width_ = 0, height_ = 0;
-  // Row prefix sums of +1 (class) / -1 (other) over the window [x0_, x1_] x [y0_, y1_]:
-  // prefix_[(y - y0_) * (ww + 1) + (x - x0_) + 1] = sum over x0_ .. x.
+  // Row prefix sums of +1 (class) / -1 (none) / 0 (another class) over the window [x0_, x1_]
+  // x [y0_, y1_], built lazily: window row j = y - y0_ holds, at prefix_[j * stride_ + i]
+  // for builtLo_[j] <= i <= builtHi_[j] (none while builtLo_[j] > builtHi_[j]), the sum over
+  // the columns x0_ .. x0_ + i - 1 less a constant of the row. evaluate() reads differences
+  // of one row only, so they are the sums over its columns whatever the constant is, and a
+  // row is only built where it is read.
   FixedVector<std::int32_t> prefix_;
+  FixedVector<int> builtLo_, builtHi_;
+  std::size_t stride_ = 0;
+  ImageView<const std::uint8_t> map_;
+  std::int32_t term_[256] = {};
+  // The poses scored in the current fit(): their bits, band and score.
+  struct Scored {
+    std::uint32_t a, b, yaw;
+    int band, score;
+  };
+  FixedVector<Scored> scored_;
+  // Walks a chain of hull vertices (descending from the top vertex to the bottom one) down
+  // the rows rowFirst + r * rowStep_, r < rows: out[r] = the chain's crossing of row r.
+  void walkChain(const Point2f* chain, int size, int rowFirst, int rows, float* out) const;
+  // The two walkers' crossings of each row in evaluate().
+  FixedVector<float> crossA_, crossB_;
   // The pixel span [first, last] of each silhouette row in evaluate() (first > last: none).
   FixedVector<int> spanFirst_, spanLast_;
   int spanRowFirst_ = 0, spanSkip_ = 0, spanRows_ = 0, bandRows_ = 0;
