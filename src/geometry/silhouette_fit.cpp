@@ -29,27 +29,38 @@ constexpr int kMaxRowStep = 8;
 // Evaluations a fit() may make: the first, six a round, one per narrower band, the last.
 constexpr int kMaxEvaluations = 1 + 6 * kMaxRounds + 8 + 1;
 
-// The eight corners of `box` at `pose`, projected into the colour image.
+// The eight corners of `box` at `pose`, projected into the colour image (0 when one is not
+// in front of the camera or projects far outside).
 int projectCorners(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, float growM,
                    Point2f out[8]) {
   const float c = std::cos(pose.yawRad), s = std::sin(pose.yawRad);
   const float hl = 0.5f * box.lengthM + growM, hw = 0.5f * box.widthM + growM;
-  int k = 0;
+  // Locals: `out` may alias the box's floats as far as the compiler knows.
+  const float e1[3] = {box.e1[0], box.e1[1], box.e1[2]}, e2[3] = {box.e2[0], box.e2[1], box.e2[2]};
+  float a[4], b[4];
+  for (int corner = 0; corner < 4; ++corner) {
+    const float su = (corner == 0 || corner == 3) ? -hl : hl, sv = corner < 2 ? -hw : hw;
+    a[corner] = pose.a + su * c - sv * s;
+    b[corner] = pose.b + su * s + sv * c;
+  }
+  Point3f p[8];
   for (int level = 0; level < 2; ++level) {
     const float h = (level == 0 ? box.bottomM : box.topM) - box.d;  // point = a e1 + b e2 + (h - d) n
+    const float hn[3] = {h * box.n[0], h * box.n[1], h * box.n[2]};
     for (int corner = 0; corner < 4; ++corner) {
-      const float su = (corner == 0 || corner == 3) ? -hl : hl, sv = corner < 2 ? -hw : hw;
-      const float a = pose.a + su * c - sv * s, b = pose.b + su * s + sv * c;
-      Point3f p{a * box.e1[0] + b * box.e2[0] + h * box.n[0], a * box.e1[1] + b * box.e2[1] + h * box.n[1],
-                a * box.e1[2] + b * box.e2[2] + h * box.n[2]};
-      if (!(p.z > 0.01f)) return 0;
-      float u = 0, v = 0;
-      reg.depthPointToColor(p, &u, &v);
-      if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return 0;  // NaN or far outside
-      out[k++] = Point2f{u, v};
+      const float ak = a[corner], bk = b[corner];
+      p[4 * level + corner] = Point3f{ak * e1[0] + bk * e2[0] + hn[0], ak * e1[1] + bk * e2[1] + hn[1],
+                                      ak * e1[2] + bk * e2[2] + hn[2]};
     }
   }
-  return k;
+  for (int k = 0; k < 8; ++k) {
+    if (!(p[k].z > 0.01f)) return 0;
+    float u = 0, v = 0;
+    reg.depthPointToColor(p[k], &u, &v);
+    if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return 0;  // NaN or far outside
+    out[k] = Point2f{u, v};
+  }
+  return 8;
 }
 
 // std::ceil and std::floor of a float well inside the int range (image coordinates), without
@@ -392,15 +403,26 @@ void SilhouetteFit::walkChain(const Point2f* chain, int size, int rowFirst, int 
 }
 
 SilhouetteScore SilhouetteFit::countSpans(const ImageView<const std::uint8_t>& map, std::uint8_t label) const {
+  // Integer counts, so whole runs of pixels are counted at once.
   SilhouetteScore c;
+  const auto matchedIn = [label](const std::uint8_t* m, int x0, int x1) {
+    int n = 0;
+    for (int x = x0; x <= x1; ++x) n += m[x] == label ? 1 : 0;
+    return n;
+  };
   for (int r = 0; r < spanRows_; ++r) {
     const std::uint8_t* m = map.row(spanRowFirst_ + r * rowStep_);
     const auto k = static_cast<std::size_t>(spanSkip_ + r);
-    for (int x = spanFirst_[k]; x <= spanLast_[k]; ++x) {
-      ++c.inside;
-      c.matched += m[x] == label ? 1 : 0;
-      c.hidden += m[x] != label && m[x] != 0 ? 1 : 0;
+    const int x0 = spanFirst_[k], x1 = spanLast_[k];
+    if (x1 < x0) continue;
+    c.inside += x1 - x0 + 1;
+    int matched = 0, hidden = 0;
+    for (int x = x0; x <= x1; ++x) {
+      matched += m[x] == label ? 1 : 0;
+      hidden += m[x] != label && m[x] != 0 ? 1 : 0;
     }
+    c.matched += matched;
+    c.hidden += hidden;
   }
   // The band: the dilation's pixels in the image outside the silhouette's span.
   for (int r = -bandRows_; r < spanRows_ + bandRows_; ++r) {
@@ -411,10 +433,17 @@ SilhouetteScore SilhouetteFit::countSpans(const ImageView<const std::uint8_t>& m
     const bool inRows = r >= 0 && r < spanRows_;
     const int lo = inRows ? spanFirst_[static_cast<std::size_t>(spanSkip_ + r)] : 1;
     const int hi = inRows ? spanLast_[static_cast<std::size_t>(spanSkip_ + r)] : 0;
-    for (int x = std::max(0, grownFirst_[g]); x <= std::min(width_ - 1, grownLast_[g]); ++x) {
-      if (x >= lo && x <= hi) continue;
-      ++c.band;
-      c.bandMatched += m[x] == label ? 1 : 0;
+    const int x0 = std::max(0, grownFirst_[g]), x1 = std::min(width_ - 1, grownLast_[g]);
+    // x0 .. x1 without lo .. hi (when that holds a pixel): the run left of it and the one right.
+    const int leftEnd = lo <= hi ? std::min(x1, lo - 1) : x1;
+    const int rightStart = lo <= hi ? std::max(x0, hi + 1) : x1 + 1;
+    if (leftEnd >= x0) {
+      c.band += leftEnd - x0 + 1;
+      c.bandMatched += matchedIn(m, x0, leftEnd);
+    }
+    if (x1 >= rightStart) {
+      c.band += x1 - rightStart + 1;
+      c.bandMatched += matchedIn(m, rightStart, x1);
     }
   }
   return c;
