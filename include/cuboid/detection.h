@@ -39,7 +39,6 @@ enum class Counter : int {
   RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)
   JoinedPieces,           ///< pairs of failed clusters tested as one top cut by a plate
   JoinedCandidates,       ///< pairs of unconfirmed same-class boxes verified as one box
-  RegrownBoxes,           ///< boxes verified again, grown, after they cut a top
   NoisierDepth,           ///< frames whose ground showed more depth noise than configured
   // Output.
   BadFrameSize,           ///< frames whose images do not have the calibration's sizes

@@ -33,7 +33,6 @@ const char* counterName(Counter c) {
     case Counter::RejectedRange: return "rejected_range";
     case Counter::JoinedPieces: return "joined_pieces";
     case Counter::JoinedCandidates: return "joined_candidates";
-    case Counter::RegrownBoxes: return "regrown_boxes";
     case Counter::NoisierDepth: return "noisier_depth";
     case Counter::BadFrameSize: return "bad_frame_size";
     case Counter::DuplicateDetections: return "duplicate_detections";

@@ -44,7 +44,6 @@ public:
       unconfirmed_.clear();
       for (std::size_t i = 0; i < candidates.size(); ++i) {
         if (verify(candidates[i].classId, candidates[i].roi, frame)) continue;
-        if (geometry_.lastRoiHadTopCutByBox() && verifyGrown(candidates[i], frame)) continue;
         unconfirmed_.push(Unconfirmed{&candidates[i], geometry_.lastRoiHadUndersizedTop()});
       }
       joinCandidates(frame);
@@ -68,20 +67,6 @@ private:
     if (outcome != RoiOutcome::Confirmed || roiTops_.empty()) return false;
     for (const Detection& d : roiTops_) mergeDetection(d);
     return true;
-  }
-
-  // Step 2a: a top at a brick's height reached the border of the candidate's box, not of
-  // the image: the colour region is smaller than the brick (a shadow or a nearer object
-  // takes part of its colour), and the enlarged box still cuts the top. The box grown by
-  // half its size on every side (clipped to the image) is verified once more; a frame
-  // costs at most one extra verification per candidate (counter regrown_boxes).
-  bool verifyGrown(const Candidate& c, const Frame& frame) {
-    const int w = c.roi[2] - c.roi[0] + 1, h = c.roi[3] - c.roi[1] + 1;
-    const int roi[4] = {std::max(0, c.roi[0] - w / 2), std::max(0, c.roi[1] - h / 2),
-                        std::min(calib_.color.width - 1, c.roi[2] + w / 2),
-                        std::min(calib_.color.height - 1, c.roi[3] + h / 2)};
-    stats_.add(Counter::RegrownBoxes);
-    return verify(c.classId, roi, frame);
   }
 
   // Step 2b: a plate across a top's whole width in another colour (a white magnet plate,

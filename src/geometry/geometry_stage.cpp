@@ -334,7 +334,6 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
   undersizedTop_ = false;
-  cutByBox_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
   if (!configured_ || depth.empty() || depth.width != calib.depth.width || depth.height != calib.depth.height ||
@@ -815,7 +814,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // centre would drift, so it is rejected (the detector reports it as a region). Only the
   // points near the top's height count (those of the outline, step 10c): the side faces
   // below a fully seen top may well run out of an oblique view's image.
-  bool partial = false, imageEdge = false;
+  bool partial = false;
   {
     const float margin = static_cast<float>(params_.edgeMarginPx);
     const float cw = static_cast<float>(calib.color.width - 1) - margin;
@@ -830,7 +829,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       const std::uint32_t i = order_[k];
       if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
       const Point2f& px = colorPx_[i];
-      if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) imageEdge = true;
+      if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
       const int cell = static_cast<int>(cellOf_[i]);
       const int gx = cell % gridW_, gy = cell / gridW_;
       const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
@@ -965,15 +964,10 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.widthM[slot] = widthM;
     debug_.heightM[slot] = medianH;
   }
-  partial = partial || imageEdge;
   if (partial) {
     // Cut by the box's border at a top's height: possibly a piece of a top that continues
-    // beyond the box (see lastRoiHadUndersizedTop()), or, cut by the box alone, a top that a
-    // larger box would hold whole (see lastRoiHadTopCutByBox()).
-    if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) {
-      undersizedTop_ = true;
-      if (!imageEdge) cutByBox_ = true;
-    }
+    // beyond the box (see lastRoiHadUndersizedTop()).
+    if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) undersizedTop_ = true;
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
     return false;

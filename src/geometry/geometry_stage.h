@@ -108,9 +108,6 @@ public:
   /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
   /// smaller) than its brick: possibly one piece of a top cut by a plate of another colour.
   bool lastRoiHadUndersizedTop() const { return undersizedTop_; }
-  /// Whether the last verify() rejected a cluster at a top's height only because it reached
-  /// the border of the colour box (not of the image): a larger box may hold that top whole.
-  bool lastRoiHadTopCutByBox() const { return cutByBox_; }
   const DepthRegistration& registration() const { return reg_; }
 
 private:
@@ -160,7 +157,6 @@ private:
 
   bool configured_ = false;
   bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()
-  bool cutByBox_ = false;       // see lastRoiHadTopCutByBox()
   GeometryParams params_;
   float cosMaxTilt_ = 1;
   int maxPlanes_ = 4;
