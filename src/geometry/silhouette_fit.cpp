@@ -16,9 +16,9 @@ constexpr float kFirstStepM = 0.02f;
 constexpr float kFinestStepM = 0.005f;
 constexpr float kMaxYawChangeRad = 0.35f;
 constexpr int kMaxRounds = 64;
-// The band around the silhouette that should hold none of the class is as wide as the
-// search's step in the image (so that a box off by a step still sees its edge), between
-// these (pixels).
+// The band around the silhouette that should hold none of the class is twice as wide as
+// the search's step in the image (so that a box a step or two off still sees its edge),
+// between these (pixels).
 constexpr int kMinBandPx = 2;
 constexpr int kMaxBandPx = 8;
 // A silhouette is read on about kRowsRead of its rows (every rowStep_-th image row, at most

@@ -63,8 +63,8 @@ struct PairBand {
 /// The search is a deterministic hill climb from the given pose: steps along the box's
 /// length and width and of its yaw (moving its ends by the step), taking the first move
 /// that scores strictly better (the last successful one tried first), halving the step
-/// when none does, down to 5 mm. The band is as wide as the step in the image (2 to 8
-/// pixels), so a box a step off still sees the edge it should move to. The scores are
+/// when none does, down to 5 mm. The band is twice as wide as the step in the image (2 to
+/// 8 pixels), so a box a step or two off still sees the edge it should move to. The scores are
 /// integers, so the path is the same on every platform for the same float inputs. About
 /// 48 rows of a silhouette are read (every k-th image row for a near box).
 /// configure() sizes every buffer for the whole colour image; fit() never allocates.
