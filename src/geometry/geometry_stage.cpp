@@ -17,6 +17,9 @@ constexpr long kProbeCells = 256;
 // mask there: another colour's brick in front, a wrong class map). A white magnet plate
 // covers up to half of a red top, so a true fit may hold little more than half.
 constexpr float kMinFitAgreement = 0.35f;
+// Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
+constexpr float kLowTopSlackM = 0.01f;
+constexpr int kMinTopPoints = 8;
 // A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
 // this many sigma outside the edge (solved numerically for side/sigma around 10).
 constexpr float kEdgeBlurSigmas = 0.9f;
@@ -1076,7 +1079,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // from the image alone, two bricks side by side on a second level look much like the
     // top half of a box twice their height (a 0.4 m green cube in `hard`).
     if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && range >= params_.colorFitMinRangeM &&
-        splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, out, stats, confirmed))
+        splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, sigma, out, stats,
+                      confirmed))
       return true;
     // Only where depth still tells a top from its sides: in the silhouette regime a cut
     // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
@@ -1178,6 +1182,19 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (slot >= 0) debug_.colorFit[slot] = fitScore;
     }
   }
+  // Step 10b'': a low box under the top's band. The band of a first-level top reaches down
+  // to half a brick only (step 7), and far away the noise is near that, so a box lower than
+  // a brick (0.12 m for 0.2, at 4-5 m) keeps only its upper points and its medians come out
+  // near a brick's. The colour fit's rectangle is good to a centimetre or two: the inner half
+  // of it holds the top's own points, and taken from all the ROI's points down to three
+  // quarters of a brick below the level (none of the ground there: the top hides it), their
+  // median is the top's, cut only that far below. It must not lie lower than the level by
+  // more than its noise. The low side alone: a brick stacked across the top raises it.
+  if (colorFitted && sigma > 0 && lowTopPoints(dims, kh, rect.cx, rect.cy, fitCa, fitSa, sigma)) {
+    stats.add(Counter::RejectedHeight);
+    verdict(ClusterVerdict::Height);
+    return false;
+  }
   // The silhouette centre, and the colour fit's, lie at the class's top height (that is
   // where the box was posed; the measured median there is pulled down by the side faces in
   // the cluster).
@@ -1197,7 +1214,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
 
 bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2],
                                   float yawRad, float ca, float sa, float lengthM, float widthM, float medianH,
-                                  FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+                                  float sigma, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   // Step 10c'': a top-height cluster about two bricks wide (side by side, shifted along
   // each other by up to about half a length) or two bricks long (end to end). The class's
   // box is posed on the colour mask twice, from either half of the outline, and the pair
@@ -1241,6 +1258,11 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
     const PairBand bands = SilhouetteFit::pairBand(reg_, request.classMap, label, box, pose[0], pose[1], 2);
     if (bands.band <= 0 || static_cast<float>(bands.unexplained) > kMaxPairUnexplained * static_cast<float>(bands.band))
       continue;
+    // Each top's own points, as for a single top (step 10b''): a low box twice a brick wide.
+    bool low = false;
+    for (int k = 0; k < 2 && !low && sigma > 0; ++k)
+      low = lowTopPoints(dims, kh, pose[k].a, pose[k].b, std::cos(pose[k].yawRad), std::sin(pose[k].yawRad), sigma);
+    if (low) continue;
     stats.add(Counter::SplitClusters);
     for (int k = 0; k < 2; ++k) {
       const float yaw = wrapAxisAngle(pose[k].yawRad);
@@ -1256,6 +1278,28 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
     return true;
   }
   return false;
+}
+
+bool GeometryStage::lowTopPoints(const ClassDims& dims, float kh, float a, float b, float ca, float sa, float sigma) {
+  // The inner half of the fitted rectangle (along both axes), every point above the floor.
+  const float floorH = kh - 0.75f * dims.heightM;
+  const float halfL = 0.25f * dims.lengthM, halfW = 0.25f * dims.widthM;
+  scratch_.clear();
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    if (heights_[i] < floorH) continue;
+    const Point3f& p = points_[i];
+    const float u = dot3(e1_, p) - a, v = dot3(e2_, p) - b;
+    if (std::fabs(u * ca + v * sa) < halfL && std::fabs(-u * sa + v * ca) < halfW) scratch_.push(heights_[i]);
+  }
+  const std::size_t ni = scratch_.size();
+  if (ni < static_cast<std::size_t>(kMinTopPoints)) return false;
+  float* const hb = scratch_.data();
+  std::nth_element(hb, hb + ni / 2, hb + ni);
+  // The median of the top's noise cut below at the floor (see step 10b'), less its noise
+  // (as in step 10b) and a centimetre for the fit's placement.
+  const float expected = kh + cutMedian((floorH - kh) / sigma) * sigma;
+  const float allowed = kLowTopSlackM + params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(ni)) + 0.25f * sigma;
+  return hb[ni / 2] < expected - allowed;
 }
 
 BoxOnPlane GeometryStage::brickBox(const ClassDims& dims, float topM) const {

@@ -145,9 +145,13 @@ private:
                     float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
   // Step 10c'': a cluster of two touching bricks, told apart on the colour mask.
+  // Step 10b'': true when the points over the inner half of the class's top, posed at (a, b)
+  // with length axis (ca, sa) at level kh, lie lower than the level by more than their
+  // median's noise.
+  bool lowTopPoints(const ClassDims& dims, float kh, float a, float b, float ca, float sa, float sigma);
   bool splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2], float yawRad,
-                     float ca, float sa, float lengthM, float widthM, float medianH, FixedVector<Detection>& out,
-                     FrameStats& stats, bool* confirmed);
+                     float ca, float sa, float lengthM, float widthM, float medianH, float sigma,
+                     FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
   // The class's box on the current ROI's ground, its top at topM (step 10g).
   BoxOnPlane brickBox(const ClassDims& dims, float topM) const;
   // A detection of a top centred at (a, b) in the ground basis, at height topH, its length

@@ -863,6 +863,33 @@ TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
   }
 }
 
+// A red box lower and larger than a brick (0.45 x 0.3 x 0.12 m, one of the generator's
+// wrong-size boxes) 3.6-5 m away. There the band of a first-level top is cut at half a brick
+// only and the noise is near that, so the box's upper points pass as a brick's top and its
+// noisy outline as a brick's (3 detections in these 10 views without step 10b''). The
+// points over the inner half of the colour fit, cut only well below, have the box's own
+// height. (From about 5.3 m on, where a point's noise exceeds the 8 cm the box is lower by,
+// such a box may still pass.)
+TEST(GeometryStage, AFarLowBoxIsNotABrick) {
+  int detections = 0, placed = 0;
+  for (int k = 0; k < 10; ++k) {
+    SynthBox box;
+    box.classId = 0;
+    box.lengthM = 0.45f;
+    box.widthM = 0.30f;
+    box.heightM = 0.12f;
+    box.yawRad = -0.7f + 0.13f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(2.2f + 0.1f * static_cast<float>(k), 0.65f, box);
+    scene.seed = static_cast<std::uint64_t>(700 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    detections += static_cast<int>(run.detections.size());
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_EQ(detections, 0) << "of " << placed << " boxes";
+}
+
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
 float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
   const SynthBox& k = scene.boxes[i];
