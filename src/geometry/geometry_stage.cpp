@@ -17,6 +17,8 @@ constexpr long kProbeCells = 256;
 // mask there: another colour's brick in front, a wrong class map). A white magnet plate
 // covers up to half of a red top, so a true fit may hold little more than half.
 constexpr float kMinFitAgreement = 0.35f;
+// Step 10g: a colour fit that ends this close to its reach goes on once more from there.
+constexpr float kReachMarginM = 0.02f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
 constexpr float kLowTopSlackM = 0.01f;
 constexpr int kMinTopPoints = 8;
@@ -1171,8 +1173,23 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     const BoxOnPlane box = brickBox(dims, kh);
     BoxPose pose{rect.cx, rect.cy, rect.angleRad};
     SilhouetteScore fitScore;
-    if (colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1), box,
-                      params_.colorFitMaxShiftM, &pose, &fitScore) && fitScore.agreement() >= kMinFitAgreement) {
+    const auto label = static_cast<std::uint8_t>(request.classId + 1);
+    bool fitted = colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &pose, &fitScore);
+    // A fit that ended at its reach was held back there (the depth outline of a far top can
+    // be further off, its side faces and noise pulling it towards the camera): it goes on
+    // once more from where it stopped, within the same reach again.
+    const float da = pose.a - rect.cx, db = pose.b - rect.cy;
+    const float atReach = params_.colorFitMaxShiftM - kReachMarginM;
+    if (fitted && da * da + db * db >= atReach * atReach) {
+      BoxPose further = pose;
+      SilhouetteScore furtherScore;
+      if (colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &further, &furtherScore) &&
+          furtherScore.agreement() >= kMinFitAgreement) {
+        pose = further;
+        fitScore = furtherScore;
+      }
+    }
+    if (fitted && fitScore.agreement() >= kMinFitAgreement) {
       rect.cx = pose.a;
       rect.cy = pose.b;
       rect.angleRad = wrapAxisAngle(pose.yawRad);

@@ -138,6 +138,34 @@ TEST(SilhouetteFit, ReturnsToThePoseTheMaskWasDrawnFrom) {
   EXPECT_EQ(cases, 4 * 3 * 3 * 4);
 }
 
+// A start farther off than the reach (0.25 m for a reach of 0.15 m): the fit ends at its
+// reach, towards the pose, and a second fit from there (as step 10g does for a fit that
+// ended at its reach) reaches the pose.
+TEST(SilhouetteFit, AFitHeldAtItsReachGetsThereFromWhereItStopped) {
+  FitRig s;
+  const BoxOnPlane box = brickOnGround(3.5f, 0.7f, 0.6f, 0.2f);
+  int cases = 0;
+  for (float yaw : {-0.8f, 0.3f}) {
+    const BoxPose truth = poseOnAxis(3.5f, 0.7f, yaw);
+    for (int y = 0; y < s.mask.height(); ++y)
+      for (int x = 0; x < s.mask.width(); ++x) s.mask.at(x, y) = 0;
+    paint(s.reg, box, truth, kLabel, s.mask);
+    for (float dir : {0.0f, 1.6f, 3.1f}) {
+      const BoxPose start{truth.a + 0.25f * std::cos(dir), truth.b + 0.25f * std::sin(dir), truth.yawRad};
+      BoxPose pose = start;
+      SilhouetteScore score;
+      ASSERT_TRUE(s.fit.fit(s.reg, s.mask.view().asConst(), kLabel, box, 0.15f, &pose, &score));
+      EXPECT_GT(shiftOf(pose, start), 0.13f) << "yaw " << yaw << " dir " << dir;
+      EXPECT_LT(shiftOf(pose, truth), shiftOf(start, truth) - 0.1f);
+      ASSERT_TRUE(s.fit.fit(s.reg, s.mask.view().asConst(), kLabel, box, 0.15f, &pose, &score));
+      EXPECT_LT(shiftOf(pose, truth), 0.012f) << "yaw " << yaw << " dir " << dir;
+      EXPECT_GT(score.agreement(), 0.97f);
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 6);
+}
+
 // A brick of the same colour touching the fitted one end to end, and a second brick stacked
 // under it, make the mask larger than the box: the pose must not slide into them.
 TEST(SilhouetteFit, IgnoresTheClassBeyondTheBox) {
