@@ -17,6 +17,10 @@ constexpr long kProbeCells = 256;
 // mask there: another colour's brick in front, a wrong class map). A white magnet plate
 // covers up to half of a red top, so a true fit may hold little more than half.
 constexpr float kMinFitAgreement = 0.35f;
+// Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
+// the class and at most this share of the band around it is the class.
+constexpr float kMinSingleAgreement = 0.95f;
+constexpr float kMaxSingleSpill = 0.2f;
 // Step 10g: a colour fit that ends this close to its reach goes on once more from there.
 constexpr float kReachMarginM = 0.02f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
@@ -1068,8 +1072,27 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const float shortL = std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
   const float shortW = std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
   const bool allowSplit = kind == ClusterKind::Whole && params_.maxSplitBricks > 1;
-  if (!haveRect || lengthM < dims.lengthM - shortL || lengthM > dims.lengthM + tolL + inflateL ||
-      widthM < dims.widthM - shortW || widthM > dims.widthM + tolW + inflateW) {
+  const bool lengthFits = haveRect && lengthM >= dims.lengthM - shortL && lengthM <= dims.lengthM + tolL + inflateL;
+  const bool widthFits = haveRect && widthM >= dims.widthM - shortW && widthM <= dims.widthM + tolW + inflateW;
+  // Step 10c''': far away the noise band takes in the upper part of a long brick's side
+  // face, and noise spreads it: an orange top's outline came out 0.37-0.41 m wide at
+  // 4.5-5.7 m. Where the length fits and the width is under two and a half bricks', the
+  // colour decides: the class's box posed on the mask from the outline must hold the class
+  // (kMinSingleAgreement of its pixels) and the band around it must be nearly free of it
+  // (at most kMaxSingleSpill): the colour ends where one brick does, so the outline's width
+  // is the depth's error (two touching bricks leave the class in the band).
+  bool sizedByColour = false;
+  if (kind == ClusterKind::Whole && lengthFits && !widthFits && widthM > dims.widthM && widthM <= 2.5f * dims.widthM &&
+      level == 1 && range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 && !request.classMap.empty()) {
+    BoxPose pose{rect.cx, rect.cy, rect.angleRad};
+    SilhouetteScore fitScore;
+    sizedByColour = colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1),
+                                  brickBox(dims, kh), params_.colorFitMaxShiftM, &pose, &fitScore) &&
+                    fitScore.band > 0 &&
+                    static_cast<float>(fitScore.matched) >= kMinSingleAgreement * static_cast<float>(fitScore.inside) &&
+                    static_cast<float>(fitScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(fitScore.band);
+  }
+  if (!sizedByColour && (!lengthFits || !widthFits)) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering
     // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
     // cluster is cut into that many equal strips, and each strip must pass every test on
@@ -1136,7 +1159,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   }
   const float nominal = dims.lengthM * dims.widthM;
   const float areaHi = nominal * (1 + params_.areaToleranceFrac) + 2.0f * hullInflate * (dims.lengthM + dims.widthM);
-  if (area < nominal * (1 - params_.areaToleranceFrac) || area > areaHi) {
+  if (!sizedByColour && (area < nominal * (1 - params_.areaToleranceFrac) || area > areaHi)) {
     if (kind == ClusterKind::Whole && area < nominal) undersizedTop_ = true;
     stats.add(Counter::RejectedArea);
     verdict(ClusterVerdict::Area);

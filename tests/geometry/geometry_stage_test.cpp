@@ -890,6 +890,40 @@ TEST(GeometryStage, AFarLowBoxIsNotABrick) {
   EXPECT_EQ(detections, 0) << "of " << placed << " boxes";
 }
 
+// A long brick (orange, blue) 4.5-5.5 m away, seen obliquely: the noise band takes in the
+// upper part of its long side face and the outline comes out too wide for a brick (0.37-0.41
+// m for 0.2 in `hard`). Its colour fit holds the class and the band around it does not
+// (step 10c'''), so it is confirmed as one brick (8 of these 8 views; 4 without that step,
+// 2 without any colour fit).
+TEST(GeometryStage, AFarLongBrickTooWideInDepthIsOneBrickByColour) {
+  int found = 0, foundWithoutColour = 0, placed = 0;
+  Config noColour = Config::defaults();
+  noColour.geometry.colorFitMaxShiftM = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox brick;
+    brick.classId = k % 2 == 0 ? 3 : 2;
+    brick.lengthM = brick.classId == 3 ? 1.8f : 1.2f;
+    brick.yawRad = -0.5f + 0.15f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(2.9f + 0.1f * static_cast<float>(k), 0.6f, brick);
+    scene.seed = static_cast<std::uint64_t>(800 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    for (int pass = 0; pass < 2; ++pass) {
+      const RoiRun run = runScene(scene, 0, -1, true, pass == 0 ? Config::defaults() : noColour);
+      for (const Detection& d : run.detections) {
+        if (distance(d.centerM, scene.topCenter(0)) < 0.05f) ++(pass == 0 ? found : foundWithoutColour);
+      }
+      if (pass == 0) {
+        EXPECT_LE(run.detections.size(), 1u) << "k " << k;
+      }
+    }
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_GE(found, placed - 1);
+  EXPECT_GT(found, foundWithoutColour);
+  std::printf("[ far long ] %d bricks: %d found, %d without the colour\n", placed, found, foundWithoutColour);
+}
+
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
 float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
   const SynthBox& k = scene.boxes[i];
