@@ -36,6 +36,7 @@ enum class Counter : int {
   RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   SplitClusters,          ///< oversized clusters split into touching same-colour bricks
+  LevelSplitClusters,     ///< clusters over two stack levels tested level by level
   RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)
   JoinedPieces,           ///< pairs of failed clusters tested as one top cut by a plate
   JoinedCandidates,       ///< pairs of unconfirmed same-class boxes verified as one box

@@ -30,6 +30,7 @@ const char* counterName(Counter c) {
     case Counter::RejectedPartial: return "rejected_partial";
     case Counter::RejectedTilt: return "rejected_tilt";
     case Counter::SplitClusters: return "split_clusters";
+    case Counter::LevelSplitClusters: return "level_split_clusters";
     case Counter::RejectedRange: return "rejected_range";
     case Counter::JoinedPieces: return "joined_pieces";
     case Counter::JoinedCandidates: return "joined_candidates";

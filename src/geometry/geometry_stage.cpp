@@ -23,6 +23,11 @@ constexpr float kMinSingleAgreement = 0.95f;
 constexpr float kMaxSingleSpill = 0.2f;
 // Step 10g: a colour fit that ends this close to its reach goes on once more from there.
 constexpr float kReachMarginM = 0.02f;
+// Step 10b''': a cluster is split by level only while the noise is under this share of a brick.
+constexpr float kLevelSplitSigmaFrac = 0.3f;
+// ... and where its heights have a mode at each level: the half width of the windows
+// (in bricks) counted at either level and halfway between.
+constexpr float kLevelModeWindow = 0.15f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
 constexpr float kLowTopSlackM = 0.01f;
 constexpr int kMinTopPoints = 8;
@@ -1048,6 +1053,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   if (!lowOk || !highOk) {
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
+    // Step 10b''': one cluster over two levels. Every height from the first level's band up
+    // is some level's band (step 7), so a brick on the ground touching one stacked beside
+    // it (or a stacked top and the side faces below it) can come as one cluster whose
+    // median lies between the levels (0.27 m for a 0.2 m and a 0.4 m top). Where the noise
+    // is well under half a brick, each point's nearest level splits it, and each level's
+    // points are tested as a cluster of their own (once: not split by level again).
+    if (kind == ClusterKind::Whole && sigma < kLevelSplitSigmaFrac * dims.heightM)
+      return splitByLevel(request, begin, end, dims, out, stats, confirmed);
     return false;
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
@@ -1071,7 +1084,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // maxCentreShiftM, plus one sigma for the noise of the quantile extents (as above).
   const float shortL = std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
   const float shortW = std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
-  const bool allowSplit = kind == ClusterKind::Whole && params_.maxSplitBricks > 1;
+  const bool allowSplit = (kind == ClusterKind::Whole || kind == ClusterKind::Level) && params_.maxSplitBricks > 1;
   const bool lengthFits = haveRect && lengthM >= dims.lengthM - shortL && lengthM <= dims.lengthM + tolL + inflateL;
   const bool widthFits = haveRect && widthM >= dims.widthM - shortW && widthM <= dims.widthM + tolW + inflateW;
   // Step 10c''': far away the noise band takes in the upper part of a long brick's side
@@ -1385,6 +1398,54 @@ Detection GeometryStage::makeDetection(int classId, float a, float b, float topH
     reg_.depthPointToColor(p, &det.cornersPx[k][0], &det.cornersPx[k][1]);
   }
   return det;
+}
+
+bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, std::size_t end, const ClassDims& dims,
+                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+  auto levelOf = [&](std::uint32_t i) {
+    const int k = static_cast<int>(heights_[i] / dims.heightM + 0.5f);
+    return std::max(1, std::min(k, params_.maxStackLevels));
+  };
+  const auto minPoints = static_cast<std::size_t>(params_.minClusterPoints);
+  int levels = 0;
+  for (int k = 1; k <= params_.maxStackLevels; ++k) {
+    std::size_t n = 0;
+    for (std::size_t j = begin; j < end; ++j) n += levelOf(order_[j]) == k ? 1 : 0;
+    levels += n >= minPoints ? 1 : 0;
+  }
+  if (levels < 2) return false;
+  // Two tops make two modes of height: some pair of neighbouring levels must each hold
+  // minClusterPoints near the level and, halfway between them, fewer than half as many
+  // (windows of the same width). Heights of one top between the levels (a 0.3 m box for
+  // 0.2 m bricks), or one level with a tail, stay one cluster.
+  bool twoModes = false;
+  for (int k = 1; k < params_.maxStackLevels && !twoModes; ++k) {
+    const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
+    const float half = kLevelModeWindow * dims.heightM;
+    std::size_t atLower = 0, atUpper = 0, between = 0;
+    for (std::size_t j = begin; j < end; ++j) {
+      const float h = heights_[order_[j]];
+      atLower += std::fabs(h - lower) < half ? 1 : 0;
+      atUpper += std::fabs(h - upper) < half ? 1 : 0;
+      between += std::fabs(h - 0.5f * (lower + upper)) < half ? 1 : 0;
+    }
+    twoModes = atLower >= minPoints && atUpper >= minPoints && 2 * between < std::min(atLower, atUpper);
+  }
+  if (!twoModes) return false;
+  stats.add(Counter::LevelSplitClusters);
+  const std::size_t before = out.size();
+  const bool wasConfirmed = *confirmed;
+  std::uint32_t* first = order_.data() + begin;
+  std::uint32_t* const last = order_.data() + end;
+  for (int k = 1; k <= params_.maxStackLevels; ++k) {
+    std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return levelOf(i) == k; });
+    const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
+    if (e - b >= minPoints) testCluster(request, b, e, ClusterKind::Level, out, stats, confirmed);
+    first = mid;
+  }
+  if (out.size() > before) return true;
+  *confirmed = wasConfirmed;
+  return false;
 }
 
 bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,

@@ -125,7 +125,8 @@ private:
   // What testCluster() is given: a cluster as found, a strip cut from an oversized one
   // (tighter limits, not split again), or two pieces of one top joined across a plate of
   // another colour (step 10f; not split).
-  enum class ClusterKind { Whole, Strip, Joined };
+  // Level: the points of one stack level of a Whole cluster that spanned two (step 10b''').
+  enum class ClusterKind { Whole, Strip, Joined, Level };
   // Tests order_[begin, end) as one brick top; an oversized Whole one may be split (once)
   // into touching bricks of the class, each tested again as a Strip. True when it (or its
   // strips) gave a detection.
@@ -149,6 +150,10 @@ private:
   // with length axis (ca, sa) at level kh, lie lower than the level by more than their
   // median's noise.
   bool lowTopPoints(const ClassDims& dims, float kh, float a, float b, float ca, float sa, float sigma);
+  // Step 10b''': tests the points of each stack level of order_[begin, end) as a cluster of
+  // their own, when at least two levels hold minClusterPoints. True when one gave a detection.
+  bool splitByLevel(const RoiRequest& request, std::size_t begin, std::size_t end, const ClassDims& dims,
+                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
   bool splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2], float yawRad,
                      float ca, float sa, float lengthM, float widthM, float medianH, float sigma,
                      FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);

@@ -924,6 +924,56 @@ TEST(GeometryStage, AFarLongBrickTooWideInDepthIsOneBrickByColour) {
   std::printf("[ far long ] %d bricks: %d found, %d without the colour\n", placed, found, foundWithoutColour);
 }
 
+// A brick on the ground touching one of its colour stacked beside it (on a base of another
+// colour, on the far side): one cluster, because every height from the first level's band
+// up is some level's band, with its median between the levels (none of these 12 tops was
+// found). Its points split by their nearest level (step 10b''') give both tops in most
+// views (9 of 12; a ground top whose level took in the lower half of its neighbour's side
+// face may still be too wide).
+TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
+  int found = 0, expected = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthScene scene;
+    scene.cameraHeightM = 2.2f + 0.1f * static_cast<float>(k % 4);
+    scene.pitchRad = 0.75f;
+    scene.seed = static_cast<std::uint64_t>(900 + k);
+    const float yaw = -0.5f + 0.2f * static_cast<float>(k);
+    const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
+    SynthBox ground, stacked, base;
+    ground.classId = stacked.classId = 2;
+    ground.lengthM = stacked.lengthM = 1.2f;
+    ground.yawRad = stacked.yawRad = base.yawRad = yaw;
+    base.classId = 3;
+    base.lengthM = 1.8f;
+    ground.a = s * off;
+    ground.b = scene.axisB() - c * off;
+    stacked.a = base.a = -s * off;
+    stacked.b = base.b = scene.axisB() + c * off;
+    stacked.baseM = 0.2f;
+    scene.boxes = {ground, stacked, base};
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    expected += 2;
+    int a[4], b[4];
+    scene.colorRoi(0, a);
+    scene.colorRoi(1, b);
+    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    const RoiRun run = runRoi(scene, 2, both, true, Config::defaults());
+    bool hit[2] = {false, false};
+    for (const Detection& d : run.detections) {
+      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
+      // A top may come twice (the level's points were also cut into strips, and each strip's
+      // colour fit found it); the detector merges such twins. None is elsewhere.
+      EXPECT_LT(std::min(d0, d1), 0.05f) << "yaw " << yaw;
+      hit[0] = hit[0] || d0 < 0.05f;
+      hit[1] = hit[1] || d1 < 0.05f;
+    }
+    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+  }
+  ASSERT_GE(expected, 8);
+  EXPECT_GE(4 * found, 3 * expected);
+  std::printf("[ two levels ] %d of %d tops found\n", found, expected);
+}
+
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
 float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
   const SynthBox& k = scene.boxes[i];
