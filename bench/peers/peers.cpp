@@ -153,7 +153,13 @@ private:
         }
         std::vector<cv::Point> poly;
         cv::approxPolyDP(c, poly, static_cast<double>(cfg_.color.polygonEpsilonPx), true);
-        if (static_cast<int>(poly.size()) > cfg_.color.maxPolygonVertices) {
+        // minAreaRect runs through pixel centres; +1 a side covers the pixel squares.
+        cv::RotatedRect rect = cv::minAreaRect(c);
+        rect.size.width += 1.0f;
+        rect.size.height += 1.0f;
+        // Too many vertices is texture unless the region fills its rectangle (our step 3b').
+        if (static_cast<int>(poly.size()) > cfg_.color.maxPolygonVertices &&
+            !(area >= static_cast<double>(cfg_.color.raggedMinFill) * static_cast<double>(rect.size.area()))) {
           stats_.add(Counter::TexturedRegions);
           continue;
         }
@@ -161,10 +167,7 @@ private:
         cand.classId = static_cast<int>(k);
         cand.areaPx = area;
         cand.order = order++;
-        // minAreaRect runs through pixel centres; +1 a side covers the pixel squares.
-        cand.rect = cv::minAreaRect(c);
-        cand.rect.size.width += 1.0f;
-        cand.rect.size.height += 1.0f;
+        cand.rect = rect;
         const cv::Rect br = cv::boundingRect(c);
         cand.bbox[0] = br.x;
         cand.bbox[1] = br.y;

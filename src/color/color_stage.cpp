@@ -69,10 +69,11 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
                                                   Span<std::uint8_t>(keep_.data(), keep_.capacity()),
                                                   Span<std::int32_t>(stack_.data(), stack_.capacity()),
                                                   params_.maxPolygonVertices);
-  if (vertices > params_.maxPolygonVertices) {
-    stats.add(Counter::TexturedRegions);
-    return false;
-  }
+  // Step 3b': specks of the class on the ground (sand of a brick's colour) that touch a
+  // region fray its outline too: a region that fills most of its minimum-area rectangle
+  // (step 3c) is kept however many vertices its polygon has; texture (grass, speckle
+  // clusters) fills far less.
+  const bool ragged = vertices > params_.maxPolygonVertices;
   // Step 3c: per-row extents from the contour (every row's outermost pixels touch the
   // outer background, so the outer contour visits them), then hull + calipers.
   const int y0 = c.bbox[1], rows = c.bbox[3] - c.bbox[1] + 1;
@@ -96,6 +97,10 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
   out.rect = minAreaRectOfRows(y0, Span<const std::int32_t>(rowMin_.data(), rowCount),
                                Span<const std::int32_t>(rowMax_.data(), rowCount),
                                Span<PointI>(hull_.data(), hull_.capacity()));
+  if (ragged && !(static_cast<float>(c.areaPx) >= params_.raggedMinFill * out.rect.lengthPx * out.rect.widthPx)) {
+    stats.add(Counter::TexturedRegions);
+    return false;
+  }
   out.momentAngleRad = c.orientationRad();
   out.polygonVertices = vertices;
   // Step 3d: the enlarged box handed to the depth stage.

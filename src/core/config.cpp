@@ -70,6 +70,7 @@ Status Config::validate() const {
   CUBOID_TRY(checkRange("color.minAreaPx", color.minAreaPx, 1, 1e7));
   CUBOID_TRY(checkRange("color.polygonEpsilonPx", color.polygonEpsilonPx, 0.1, 100));
   CUBOID_TRY(checkRange("color.maxPolygonVertices", color.maxPolygonVertices, 3, 10000));
+  CUBOID_TRY(checkRange("color.raggedMinFill", color.raggedMinFill, 0, 2));
   CUBOID_TRY(checkRange("color.voteMaxOverlap", color.voteMaxOverlap, 0, 1));
   CUBOID_TRY(checkRange("color.roiEnlarge", color.roiEnlarge, 0, 4));
   CUBOID_TRY(checkRange("color.roiMarginPx", color.roiMarginPx, 0, 1000));

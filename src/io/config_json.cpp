@@ -28,6 +28,7 @@ const Field kColorFields[] = {
     CUBOID_CONFIG_FIELD(ColorParams, Int, minAreaPx),
     CUBOID_CONFIG_FIELD(ColorParams, Float, polygonEpsilonPx),
     CUBOID_CONFIG_FIELD(ColorParams, Int, maxPolygonVertices),
+    CUBOID_CONFIG_FIELD(ColorParams, Float, raggedMinFill),
     CUBOID_CONFIG_FIELD(ColorParams, Float, voteMaxOverlap),
     CUBOID_CONFIG_FIELD(ColorParams, Float, roiEnlarge),
     CUBOID_CONFIG_FIELD(ColorParams, Int, roiMarginPx),

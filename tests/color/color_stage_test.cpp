@@ -175,6 +175,51 @@ TEST(ColorStage, GrassTextureIsDropped) {
   EXPECT_EQ(c[0].classId, 2);
 }
 
+// Two long bricks touching, shifted along each other, 2.5 m away, make one large region of
+// a step's outline; on a ground speckled with their colour (sand), specks touch it and make
+// spurs that the polygon keeps, and in `hard` such regions came to 17 vertices (more than
+// maxPolygonVertices) and were dropped as texture. They fill 0.7-0.8 of their minimum-area
+// rectangle (color.raggedMinFill): kept. A comb of grass blades fills about 0.4: texture.
+// (Here the vertex limit is lowered to make the step ragged without many specks.)
+TEST(ColorStage, ARaggedRegionThatFillsItsRectangleIsNotTexture) {
+  Image<Rgb8> img(640, 360);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 300, 170, 400, 40, 0.45, kOrange);
+  test::paintRotatedRect(img, 300 + 60 * std::cos(0.45) - 39 * std::sin(0.45), 170 + 60 * std::sin(0.45) + 39 * std::cos(0.45),
+                         400, 40, 0.45, kOrange);
+  std::uint32_t lcg = 12345;
+  for (int y = 0; y < 360; ++y)
+    for (int x = 0; x < 640; ++x) {
+      lcg = lcg * 1664525u + 1013904223u;
+      if ((lcg >> 24) < 10) img.at(x, y) = kOrange;  // about 4 % of the ground
+    }
+  Config strict = Config::defaults();
+  strict.color.maxPolygonVertices = 5;
+  Config dropAll = strict;
+  dropAll.color.raggedMinFill = 2;  // every ragged region is texture
+  int kept[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    ColorStage stage;
+    ASSERT_TRUE(stage.configure(pass == 0 ? strict : dropAll, 640, 360).isOk());
+    FrameStats s;
+    for (const Candidate& c : runOnce(stage, img, s)) kept[pass] += c.classId == 3 && c.areaPx > 20000 ? 1 : 0;
+    EXPECT_EQ(s.get(Counter::TexturedRegions), pass == 0 ? 0u : 1u);
+  }
+  EXPECT_EQ(kept[0], 1);
+  EXPECT_EQ(kept[1], 0);
+  // Grass: blades 2 px wide every 5 px rising from a strip.
+  Image<Rgb8> grass(640, 360);
+  test::fill(grass, kGrey);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 20; x < 220; ++x)
+      if (y >= 90 || (x % 5 < 2 && y >= 50 + (x * 7) % 31)) grass.at(x, y) = kGreen;
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 640, 360).isOk());
+  FrameStats s;
+  EXPECT_TRUE(runOnce(stage, grass, s).empty());
+  EXPECT_EQ(s.get(Counter::TexturedRegions), 1u);
+}
+
 TEST(ColorStage, SameClassFragmentIsVotedOut) {
   // A red brick whose centre plate is cut off by a grey ring: the plate is a second red
   // region inside the brick's rectangle. A separate red brick 4 px away (inside the first

@@ -53,7 +53,10 @@ TEST(ColorRealData, CandidatesAreWellFormedOnEveryFrame) {
       for (std::size_t k = 0; k < c.size(); ++k) {
         const Candidate& q = c[k];
         EXPECT_GE(q.areaPx, cfg.color.minAreaPx);
-        EXPECT_LE(q.polygonVertices, cfg.color.maxPolygonVertices);
+        // Ragged outlines pass only where the region fills its rectangle (step 3b').
+        if (q.polygonVertices > cfg.color.maxPolygonVertices) {
+          EXPECT_GE(static_cast<float>(q.areaPx), cfg.color.raggedMinFill * q.rect.lengthPx * q.rect.widthPx);
+        }
         EXPECT_LE(q.roi[0], q.bbox[0]);
         EXPECT_GE(q.roi[2], q.bbox[2]);
         EXPECT_GE(q.bbox[0], 0);
