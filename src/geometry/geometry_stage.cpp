@@ -629,7 +629,8 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cp.toleranceM = params_.clusterToleranceM;
   cp.perMeterM = 2.2f * static_cast<float>(stride) / static_cast<float>(calib.depth.fx);
   cp.perMeter2M = 1.42f * params_.noiseSigmas * noiseRms_;
-  clusterOf_.assign(n, -1);
+  // Sized only: cluster() starts by setting every label to -1.
+  clusterOf_.resize(n);
   const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
@@ -643,7 +644,9 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
-  order_.assign(n, 0);
+  // Sized only: the loop below writes entries 0 .. clusterStart_[kept] - 1, and nothing
+  // reads past them (the clusters' ranges; joined pieces are copied to the tail).
+  order_.resize(n);
   cursor_.clear();
   for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
   for (std::size_t i = 0; i < n; ++i) {

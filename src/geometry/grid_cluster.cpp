@@ -28,8 +28,11 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
   if (parent_.capacity() < n) n = parent_.capacity();
   // Every point starts alone; excluded points (group 0) stay alone and unlabelled.
   for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = -1;
-  parent_.clear();
-  for (std::size_t i = 0; i < n; ++i) parent_.push(static_cast<std::uint32_t>(i));
+  // Sized once and written through a raw pointer: push() would check the capacity of
+  // every element (n <= the capacity, above).
+  parent_.resize(n);
+  std::uint32_t* const parent = parent_.data();
+  for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
   if (grid.width <= 0 || grid.height <= 0 || grid.cells.size() < static_cast<std::size_t>(grid.width) * static_cast<std::size_t>(grid.height))
     return 0;
   const int r = params.radiusCells < 1 ? 1 : params.radiusCells;
