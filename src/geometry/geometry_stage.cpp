@@ -623,6 +623,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   grid.height = gridH_;
   grid.cells = Span<const std::int32_t>(cells_.data(), cells_.size());
   grid.points = points_.span();
+  grid.cellOf = Span<const std::uint32_t>(cellOf_.data(), cellOf_.size());
   if (cells_.size() < cellCount) grid.height = static_cast<int>(cells_.size()) / gridW_;
   ClusterParams cp;
   cp.radiusCells = 1;

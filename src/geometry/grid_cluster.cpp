@@ -43,40 +43,78 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
   // neighbour against the border), and rows are addressed by pointer.
   const int w = grid.width, h = grid.height;
   const std::int32_t* const cells = grid.cells.data();
-  for (int gy = 0; gy < h; ++gy) {
-    const std::int32_t* const rowA = cells + static_cast<std::size_t>(gy) * static_cast<std::size_t>(w);
+  // Joins point a, in cell (gx, gy) of the row starting at rowA, with its forward neighbours.
+  const auto visit = [&](const std::int32_t* const rowA, int gx, int gy, std::int32_t a) {
     const int dyMax = r < h - 1 - gy ? r : h - 1 - gy;
-    for (int gx = 0; gx < w; ++gx) {
-      const std::int32_t a = rowA[gx];
-      if (a < 0 || static_cast<std::size_t>(a) >= n || groups[static_cast<std::size_t>(a)] == 0) continue;
-      const Point3f& pa = grid.points[static_cast<std::size_t>(a)];
-      const std::uint8_t group = groups[static_cast<std::size_t>(a)];
-      const int dxLeft = -r > -gx ? -r : -gx;                // first dx inside the grid
-      const int dxRight = r < w - 1 - gx ? r : w - 1 - gx;   // last dx inside the grid
-      // a's root, found at its first joinable neighbour and kept current across the unions
-      // below (it only changes when a's set joins one with a smaller root).
-      std::uint32_t ra = kNoRoot;
-      for (int dy = 0; dy <= dyMax; ++dy) {
-        const std::int32_t* const rowB = rowA + static_cast<std::size_t>(dy) * static_cast<std::size_t>(w);
-        for (int dx = dy == 0 ? 1 : dxLeft; dx <= dxRight; ++dx) {
-          const std::int32_t b = rowB[gx + dx];
-          if (b < 0 || static_cast<std::size_t>(b) >= n || groups[static_cast<std::size_t>(b)] != group) continue;
-          const Point3f& pb = grid.points[static_cast<std::size_t>(b)];
-          const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
-          const float z = pa.z < pb.z ? pa.z : pb.z;
-          const float tol = params.toleranceAt(z);
-          if (!(ex * ex + ey * ey + ez * ez < tol * tol)) continue;  // also rejects NaN
-          if (ra == kNoRoot) ra = find(static_cast<std::uint32_t>(a));
-          const std::uint32_t rb = find(static_cast<std::uint32_t>(b));
-          // Union by smaller index: the root is each set's first point, which makes the
-          // labelling below independent of the order of unions.
-          if (ra < rb) {
-            parent_[rb] = ra;
-          } else if (rb < ra) {
-            parent_[ra] = rb;
-            ra = rb;
-          }
-        }
+    const Point3f& pa = grid.points[static_cast<std::size_t>(a)];
+    const std::uint8_t group = groups[static_cast<std::size_t>(a)];
+    // a's root, found at its first joinable neighbour and kept current across the unions
+    // below (it only changes when a's set joins one with a smaller root).
+    std::uint32_t ra = kNoRoot;
+    const auto join = [&](std::int32_t b) {
+      if (b < 0 || static_cast<std::size_t>(b) >= n || groups[static_cast<std::size_t>(b)] != group) return;
+      const Point3f& pb = grid.points[static_cast<std::size_t>(b)];
+      const float ex = pa.x - pb.x, ey = pa.y - pb.y, ez = pa.z - pb.z;
+      const float z = pa.z < pb.z ? pa.z : pb.z;
+      const float tol = params.toleranceAt(z);
+      if (!(ex * ex + ey * ey + ez * ez < tol * tol)) return;  // also rejects NaN
+      if (ra == kNoRoot) ra = find(static_cast<std::uint32_t>(a));
+      const std::uint32_t rb = find(static_cast<std::uint32_t>(b));
+      // Union by smaller index: the root is each set's first point, which makes the
+      // labelling below independent of the order of unions.
+      if (ra < rb) {
+        parent_[rb] = ra;
+      } else if (rb < ra) {
+        parent_[ra] = rb;
+        ra = rb;
+      }
+    };
+    if (r == 1) {
+      // The radius the geometry stage uses, written out: the right neighbour, then the
+      // three below (the same cells in the same order as the loops below).
+      const bool hasLeft = gx > 0, hasRight = gx + 1 < w;
+      if (hasRight) join(rowA[gx + 1]);
+      if (dyMax >= 1) {
+        const std::int32_t* const rowB = rowA + w;
+        if (hasLeft) join(rowB[gx - 1]);
+        join(rowB[gx]);
+        if (hasRight) join(rowB[gx + 1]);
+      }
+      return;
+    }
+    const int dxLeft = -r > -gx ? -r : -gx;                // first dx inside the grid
+    const int dxRight = r < w - 1 - gx ? r : w - 1 - gx;   // last dx inside the grid
+    for (int dy = 0; dy <= dyMax; ++dy) {
+      const std::int32_t* const rowB = rowA + static_cast<std::size_t>(dy) * static_cast<std::size_t>(w);
+      for (int dx = dy == 0 ? 1 : dxLeft; dx <= dxRight; ++dx) join(rowB[gx + dx]);
+    }
+  };
+  const std::size_t cellsUsed = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (grid.cellOf.size() >= n) {
+    // With each point's cell known, only the points of a group are visited, not every
+    // cell: most cells hold no point or one of group 0. Points numbered in cell order (as
+    // the geometry stage's) are then visited in the same order as by the scan below; in
+    // any order the labels would be the same (see the union).
+    std::size_t rowStart = 0, rowEnd = 0;
+    int gy = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (groups[i] == 0) continue;
+      const std::size_t c = grid.cellOf[i];
+      if (c >= cellsUsed || cells[c] != static_cast<std::int32_t>(i)) continue;  // not in the grid
+      if (c < rowStart || c >= rowEnd) {
+        gy = static_cast<int>(c / static_cast<std::size_t>(w));
+        rowStart = static_cast<std::size_t>(gy) * static_cast<std::size_t>(w);
+        rowEnd = rowStart + static_cast<std::size_t>(w);
+      }
+      visit(cells + rowStart, static_cast<int>(c - rowStart), gy, static_cast<std::int32_t>(i));
+    }
+  } else {
+    for (int gy = 0; gy < h; ++gy) {
+      const std::int32_t* const rowA = cells + static_cast<std::size_t>(gy) * static_cast<std::size_t>(w);
+      for (int gx = 0; gx < w; ++gx) {
+        const std::int32_t a = rowA[gx];
+        if (a < 0 || static_cast<std::size_t>(a) >= n || groups[static_cast<std::size_t>(a)] == 0) continue;
+        visit(rowA, gx, gy, a);
       }
     }
   }

@@ -19,6 +19,9 @@ struct PointGrid {
   int height = 0;
   Span<const std::int32_t> cells;  ///< width * height entries, row-major
   Span<const Point3f> points;
+  /// Optional (empty: not known): cellOf[i] = the cell holding point i, so that clustering
+  /// visits the points of a group only instead of scanning every cell.
+  Span<const std::uint32_t> cellOf;
   std::int32_t at(int gx, int gy) const {
     if (gx < 0 || gy < 0 || gx >= width || gy >= height) return kOutside;
     return cells[static_cast<std::size_t>(gy) * static_cast<std::size_t>(width) + static_cast<std::size_t>(gx)];

@@ -85,7 +85,7 @@ TEST(GridClusterer, MatchesQuadraticReferenceOnRandomClouds) {
     p.toleranceM = 0.004f + 0.002f * static_cast<float>(seed % 4);
     p.perMeterM = 0.008f;
     PointGrid grid{c.w, c.h, Span<const std::int32_t>(c.cells.data(), c.cells.size()),
-                   Span<const Point3f>(c.points.data(), c.points.size())};
+                   Span<const Point3f>(c.points.data(), c.points.size()), Span<const std::uint32_t>()};
     std::vector<std::int32_t> labels(c.points.size(), 99);
     const int count = clusterer.cluster(grid, Span<const std::uint8_t>(c.groups.data(), c.groups.size()), p,
                                         Span<std::int32_t>(labels.data(), labels.size()));
@@ -110,13 +110,40 @@ TEST(GridClusterer, MatchesQuadraticReferenceOnRandomClouds) {
   }
 }
 
+TEST(GridClusterer, PointCellsGiveTheSameLabelsAsTheCellScan) {
+  // With cellOf the clusterer visits the points of a group only; the labels must be those of
+  // the scan over every cell, also for a grid cut short (points of rows past its height).
+  GridClusterer clusterer;
+  clusterer.configure(4000);
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const Cloud c = randomCloud(seed + 100, 22 + static_cast<int>(seed % 4), 16 + static_cast<int>(seed % 3));
+    std::vector<std::uint32_t> cellOf(c.points.size());
+    for (std::size_t i = 0; i < c.points.size(); ++i)
+      cellOf[i] = static_cast<std::uint32_t>(c.gy[i] * c.w + c.gx[i]);
+    ClusterParams p;
+    p.radiusCells = 1 + static_cast<int>(seed % 3);
+    p.toleranceM = 0.004f + 0.002f * static_cast<float>(seed % 4);
+    p.perMeterM = 0.008f;
+    const int h = c.h - static_cast<int>(seed % 2) * 3;
+    PointGrid grid{c.w, h, Span<const std::int32_t>(c.cells.data(), c.cells.size()),
+                   Span<const Point3f>(c.points.data(), c.points.size()), Span<const std::uint32_t>()};
+    const Span<const std::uint8_t> groups(c.groups.data(), c.groups.size());
+    std::vector<std::int32_t> scan(c.points.size()), viaCells(c.points.size());
+    const int nScan = clusterer.cluster(grid, groups, p, Span<std::int32_t>(scan.data(), scan.size()));
+    grid.cellOf = Span<const std::uint32_t>(cellOf.data(), cellOf.size());
+    const int nCells = clusterer.cluster(grid, groups, p, Span<std::int32_t>(viaCells.data(), viaCells.size()));
+    EXPECT_EQ(nScan, nCells) << "seed " << seed;
+    EXPECT_EQ(scan, viaCells) << "seed " << seed;
+  }
+}
+
 TEST(GridClusterer, LabelsInOrderOfFirstAppearanceAndCapacityHonoured) {
   Cloud c = randomCloud(77, 20, 20);
   GridClusterer small;
   small.configure(c.points.size() / 2);  // half the points do not fit: they stay -1
   ClusterParams p;
   PointGrid grid{c.w, c.h, Span<const std::int32_t>(c.cells.data(), c.cells.size()),
-                 Span<const Point3f>(c.points.data(), c.points.size())};
+                 Span<const Point3f>(c.points.data(), c.points.size()), Span<const std::uint32_t>()};
   std::vector<std::int32_t> labels(c.points.size());
   const int count = small.cluster(grid, Span<const std::uint8_t>(c.groups.data(), c.groups.size()), p,
                                   Span<std::int32_t>(labels.data(), labels.size()));
