@@ -272,13 +272,16 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const Point2f* const px = colorPx_.data();
   const Plane ground = frameGround_;
   int* const hist = groundHist_;
+  // A local copy of the view, for the same reason: through the reference its size, stride
+  // and data would be reloaded for every look-up.
+  const ImageView<const std::uint8_t> map = classMap;
   for (std::size_t i = 0; i < n; ++i) {
     const float h = ground.signedDistance(pts[i]);
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
     // Only points within reach can be ground; the others skip the look-up (their flag is
     // never read: the mean below takes heights inside the chosen window only).
-    if (useMap && inReach) brick = anyLabelNear(classMap, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
+    if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
     hs[i] = h;
     use[i] = brick ? 0 : 1;
     if (brick || !inReach) continue;
@@ -301,8 +304,8 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   double sum = 0;
   int used = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (groundUse_[i] == 0) continue;
-    const float h = heights_[i];
+    if (use[i] == 0) continue;
+    const float h = hs[i];
     if (h >= lo && h < hi) {
       sum += static_cast<double>(h);
       ++used;
@@ -589,6 +592,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const float sigmas = params_.noiseSigmas, rms = noiseRms_;
     const int levels = params_.maxStackLevels;
     const bool overFrame = frameGroundValid_;
+    const ImageView<const std::uint8_t> map = cmap;  // a local copy: no reloads per look-up
     for (std::size_t i = 0; i < n; ++i) {
       const Point3f& p = pts[i];
       // Over the frame ground, the local ground lies frameOffset higher (0 without one).
@@ -605,7 +609,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         // kept apart by the 3-D distance test; each cluster's level comes from its median.
         if (h >= kh - below - noise && h <= kh + over + noise) group = 1;
       }
-      if (group != 0 && useMap && !anyLabelNear(cmap, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
+      if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
         group = 0;
       grp[i] = group;
       candidates += group;
