@@ -4,11 +4,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace cuboid {
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
+
+// Four floats in one register (GCC/Clang vector extension: SSE on x86-64, NEON on aarch64).
+// Element-wise - * and > are the IEEE single-precision operations of the scalar code (no
+// fusing under -ffp-contract=off), so a lane's result is the scalar one bit for bit.
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = std::int32_t __attribute__((vector_size(16)));
 
 // Twice the signed area of (o, a, b): > 0 for a left turn.
 float cross(const Point2f& o, const Point2f& a, const Point2f& b) {
@@ -23,30 +31,36 @@ float cross(const Point2f& o, const Point2f& a, const Point2f& b) {
 // hull found from the rest is the one all points give.
 std::size_t dropInterior(Span<Point2f> pts) {
   const std::size_t n = pts.size();
-  // Extremes of x, x + y, y, x - y (lowest and highest), first occurrence.
-  std::size_t lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
-  float loV[4], hiV[4];
-  auto keys = [](const Point2f& p, float k[4]) {
-    k[0] = p.x;
-    k[1] = p.x + p.y;
-    k[2] = p.y;
-    k[3] = p.x - p.y;
+  // Extremes of x, x + y, y, x - y (lowest and highest), first occurrence: the four keys of
+  // a point in one vector, each lane kept with its index where strictly lower (higher).
+  // (Indices as 32 bits: a hull is taken of at most an ROI's points, a few thousand.)
+  const auto keys = [](const Point2f& p) { return Float4{p.x, p.x + p.y, p.y, p.x - p.y}; };
+  const auto select = [](Int4 mask, Int4 a, Int4 b) { return (a & mask) | (b & ~mask); };
+  const auto bits = [](Float4 v) {
+    Int4 i;
+    std::memcpy(&i, &v, sizeof i);
+    return i;
   };
-  keys(pts[0], loV);
-  keys(pts[0], hiV);
+  Float4 loK = keys(pts[0]), hiK = loK;
+  Int4 loI = {0, 0, 0, 0}, hiI = {0, 0, 0, 0};
   for (std::size_t i = 1; i < n; ++i) {
-    float k[4];
-    keys(pts[i], k);
-    for (int d = 0; d < 4; ++d) {
-      if (k[d] < loV[d]) {
-        loV[d] = k[d];
-        lo[d] = i;
-      }
-      if (k[d] > hiV[d]) {
-        hiV[d] = k[d];
-        hi[d] = i;
-      }
-    }
+    const Float4 k = keys(pts[i]);
+    const auto i32 = static_cast<std::int32_t>(i);
+    const Int4 idx = {i32, i32, i32, i32};
+    const Int4 lower = k < loK, higher = k > hiK;
+    const Int4 loBits = select(lower, bits(k), bits(loK)), hiBits = select(higher, bits(k), bits(hiK));
+    std::memcpy(&loK, &loBits, sizeof loK);
+    std::memcpy(&hiK, &hiBits, sizeof hiK);
+    loI = select(lower, idx, loI);
+    hiI = select(higher, idx, hiI);
+  }
+  std::size_t lo[4], hi[4];
+  float loV[4], hiV[4];
+  for (int d = 0; d < 4; ++d) {
+    lo[d] = static_cast<std::size_t>(loI[d]);
+    hi[d] = static_cast<std::size_t>(hiI[d]);
+    loV[d] = loK[d];
+    hiV[d] = hiK[d];
   }
   // Counter-clockwise (x right, y up): left, lower left, bottom, lower right, right, upper
   // right, top, upper left; repeated points (extreme in two directions) once.
@@ -70,11 +84,31 @@ std::size_t dropInterior(Span<Point2f> pts) {
     ey[k] = b.y - a.y;
     need[k] = margin * std::sqrt(ex[k] * ex[k] + ey[k] * ey[k]);  // cross = |ab| x distance
   }
+  // The test of a point against every edge, ex[k] * (q.y - poly[k].y) - ey[k] * (q.x -
+  // poly[k].x) > need[k], four edges a step (the same operations lane by lane); lanes past
+  // the m edges are forced true.
+  Float4 vx[2], vy[2], vex[2], vey[2], vneed[2];
+  Int4 pad[2];
+  for (int k = 0; k < 8; ++k) {
+    const bool edge = k < m;
+    vx[k / 4][k % 4] = edge ? poly[k].x : 0.0f;
+    vy[k / 4][k % 4] = edge ? poly[k].y : 0.0f;
+    vex[k / 4][k % 4] = edge ? ex[k] : 0.0f;
+    vey[k / 4][k % 4] = edge ? ey[k] : 0.0f;
+    vneed[k / 4][k % 4] = edge ? need[k] : 0.0f;
+    pad[k / 4][k % 4] = edge ? 0 : -1;
+  }
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Point2f q = pts[i];
-    bool inside = true;
-    for (int k = 0; k < m; ++k) inside = inside && ex[k] * (q.y - poly[k].y) - ey[k] * (q.x - poly[k].x) > need[k];
+    const Float4 qx = {q.x, q.x, q.x, q.x}, qy = {q.y, q.y, q.y, q.y};
+    const Int4 in0 = (vex[0] * (qy - vy[0]) - vey[0] * (qx - vx[0]) > vneed[0]) | pad[0];
+    const Int4 in1 = (vex[1] * (qy - vy[1]) - vey[1] * (qx - vx[1]) > vneed[1]) | pad[1];
+    // Inside every edge: all eight lanes all ones.
+    const Int4 all = in0 & in1;
+    std::uint64_t half[2];
+    std::memcpy(half, &all, sizeof half);
+    const bool inside = (half[0] & half[1]) == ~std::uint64_t{0};
     if (!inside) std::swap(pts[kept++], pts[i]);
   }
   return kept;
