@@ -8,11 +8,24 @@
 namespace cuboid {
 namespace {
 
+// Four floats in one register (GCC/Clang vector extension: SSE on x86-64, NEON on aarch64).
+// Element-wise + - * / are the IEEE single-precision operations of the scalar code, and
+// -ffp-contract=off keeps them unfused, so a lane holds exactly the scalar result.
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = std::int32_t __attribute__((vector_size(16)));
+using UInt16x4 = std::uint16_t __attribute__((vector_size(8)));
+
+// One float in every lane (an exact copy: no arithmetic).
+inline Float4 splat(float v) { return Float4{v, v, v, v}; }
+
 // Colour-frame point -> colour pixel: the second half of depthPointToColor. Shared by it and
 // mapRow, so both run the same float operations in the same order (bit-identical results).
-struct ColorProjection {
-  float fx, fy, ppx, ppy;
-  float k[5];
+// The coefficients are floats, or (for mapRow's vector loop) Float4 with the float in every
+// lane: the same operations lane by lane, without broadcasting each coefficient at every use.
+template <typename F>
+struct ColorProjectionT {
+  F fx, fy, ppx, ppy;
+  F k[5];
   bool pinhole;
   // The projection of a point in front of the camera (z > 0), for one float or for a vector
   // of four (mapRow): the same operations in the same order, so the same bits lane by lane.
@@ -41,11 +54,13 @@ struct ColorProjection {
     project(x, y, z, cu, cv);
   }
 };
+using ColorProjection = ColorProjectionT<float>;
 
 // Depth frame -> colour frame (R p + t): the first half of depthPointToColor, for one float
-// or a vector of four.
-struct RigidTransform {
-  float r[9], t[3];
+// or a vector of four (coefficients as in ColorProjectionT).
+template <typename F>
+struct RigidTransformT {
+  F r[9], t[3];
   template <typename T>
   void apply(T px, T py, T pz, T* x, T* y, T* z) const {
     *x = r[0] * px + r[1] * py + r[2] * pz + t[0];
@@ -54,13 +69,7 @@ struct RigidTransform {
   }
   void apply(const Point3f& p, float* x, float* y, float* z) const { apply(p.x, p.y, p.z, x, y, z); }
 };
-
-// Four floats in one register (GCC/Clang vector extension: SSE on x86-64, NEON on aarch64).
-// Element-wise + - * / are the IEEE single-precision operations of the scalar code, and
-// -ffp-contract=off keeps them unfused, so a lane holds exactly the scalar result.
-using Float4 = float __attribute__((vector_size(16)));
-using Int4 = std::int32_t __attribute__((vector_size(16)));
-using UInt16x4 = std::uint16_t __attribute__((vector_size(8)));
+using RigidTransform = RigidTransformT<float>;
 
 // Lane-wise mask ? a : b for a mask of all-ones / all-zeros lanes (a vector comparison).
 inline Float4 select(Int4 mask, Float4 a, Float4 b) {
@@ -173,6 +182,9 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   // Local copies: the outputs are floats, which the compiler must assume may alias the
   // members, so without them every coefficient would be reloaded for every pixel.
   const ColorProjection proj{cfx_, cfy_, cppx_, cppy_, {k_[0], k_[1], k_[2], k_[3], k_[4]}, colorPinhole_};
+  const ColorProjectionT<Float4> proj4{splat(cfx_), splat(cfy_), splat(cppx_), splat(cppy_),
+                                       {splat(k_[0]), splat(k_[1]), splat(k_[2]), splat(k_[3]), splat(k_[4])},
+                                       colorPinhole_};
   const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
   const float* colTerm = colTerm_.data();
   // One loop for both extrinsics; `toColor` moves a depth point (one float or four) into
@@ -180,7 +192,7 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   // the arithmetic runs on Float4, and each lane of non-zero depth is stored; lanes of zero
   // depth take z = 1 in the projection (never stored) so that no lane divides by zero. The
   // remaining pixels take the scalar path, the same operations one float at a time.
-  auto mapAll = [&](auto toColor) {
+  auto mapAll = [&](auto toColor4, auto toColor) {
     int k = 0;
     for (; k + 4 <= count; k += 4) {
       const int uk = u0 + k * stride;
@@ -201,13 +213,13 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
       const Float4 z = __builtin_convertvector(raw, Float4) * scale;
       const Float4 px = col * z, py = rowTerm * z;
       Float4 x, y, zc;
-      toColor(px, py, z, &x, &y, &zc);
+      toColor4(px, py, z, &x, &y, &zc);
       // Lanes behind the colour camera (or of zero depth) project with z = 1 and then take
       // ColorProjection::apply's NaN.
       const Int4 front = zc > 0.0f;
       const Float4 zSafe = select(front, zc, Float4{1.0f, 1.0f, 1.0f, 1.0f});
       Float4 u4, v4;
-      proj.project(x, y, zSafe, &u4, &v4);
+      proj4.project(x, y, zSafe, &u4, &v4);
       const Float4 nan4 = Float4{0, 0, 0, 0} + std::nanf("");
       u4 = select(front, u4, nan4);
       v4 = select(front, v4, nan4);
@@ -245,15 +257,20 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   };
   if (identityExtrinsics_) {
     // R p + t for R = I, t = +0, exactly (see configure; deprojected points are finite).
-    mapAll([](auto px, auto py, auto pz, auto* x, auto* y, auto* zc) {
+    const auto identity = [](auto px, auto py, auto pz, auto* x, auto* y, auto* zc) {
       *x = px + 0.0f;
       *y = py + 0.0f;
       *zc = pz + 0.0f;
-    });
+    };
+    mapAll(identity, identity);
     return;
   }
   const RigidTransform rt{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}};
-  mapAll([&rt](auto px, auto py, auto pz, auto* x, auto* y, auto* zc) { rt.apply(px, py, pz, x, y, zc); });
+  const RigidTransformT<Float4> rt4{{splat(r_[0]), splat(r_[1]), splat(r_[2]), splat(r_[3]), splat(r_[4]),
+                                     splat(r_[5]), splat(r_[6]), splat(r_[7]), splat(r_[8])},
+                                    {splat(t_[0]), splat(t_[1]), splat(t_[2])}};
+  mapAll([&rt4](Float4 px, Float4 py, Float4 pz, Float4* x, Float4* y, Float4* zc) { rt4.apply(px, py, pz, x, y, zc); },
+         [&rt](float px, float py, float pz, float* x, float* y, float* zc) { rt.apply(px, py, pz, x, y, zc); });
 }
 
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision
