@@ -141,6 +141,34 @@ void DepthRegistration::depthPointToColor(const Point3f& p, float* cu, float* cv
   proj.apply(x, y, z, cu, cv);
 }
 
+void DepthRegistration::depthPointsToColor(const Point3f* p, int count, float* cu, float* cv) const {
+  // depthPointToColor's two steps on four points at once (coefficients in every lane, as in
+  // mapRow); a point behind the colour camera projects with z = 1 and then takes apply()'s NaN.
+  const RigidTransformT<Float4> rt4{{splat(r_[0]), splat(r_[1]), splat(r_[2]), splat(r_[3]), splat(r_[4]),
+                                     splat(r_[5]), splat(r_[6]), splat(r_[7]), splat(r_[8])},
+                                    {splat(t_[0]), splat(t_[1]), splat(t_[2])}};
+  const ColorProjectionT<Float4> proj4{splat(cfx_), splat(cfy_), splat(cppx_), splat(cppy_),
+                                       {splat(k_[0]), splat(k_[1]), splat(k_[2]), splat(k_[3]), splat(k_[4])},
+                                       colorPinhole_};
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const Float4 px{p[k].x, p[k + 1].x, p[k + 2].x, p[k + 3].x};
+    const Float4 py{p[k].y, p[k + 1].y, p[k + 2].y, p[k + 3].y};
+    const Float4 pz{p[k].z, p[k + 1].z, p[k + 2].z, p[k + 3].z};
+    Float4 x, y, z;
+    rt4.apply(px, py, pz, &x, &y, &z);
+    const Int4 front = z > 0.0f;
+    Float4 u4, v4;
+    proj4.project(x, y, select(front, z, splat(1.0f)), &u4, &v4);
+    const Float4 nan4 = splat(std::nanf(""));
+    u4 = select(front, u4, nan4);
+    v4 = select(front, v4, nan4);
+    std::memcpy(cu + k, &u4, sizeof u4);
+    std::memcpy(cv + k, &v4, sizeof v4);
+  }
+  for (; k < count; ++k) depthPointToColor(p[k], &cu[k], &cv[k]);
+}
+
 void DepthRegistration::deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count,
                                      Point3f* pts) const {
   if (!depthPinhole_ || colTerm_.empty()) {

@@ -30,6 +30,9 @@ public:
   Point3f deprojectDepth(int u, int v, std::uint16_t raw) const;
   /// Point in the depth frame -> colour pixel (NaN when behind the colour camera).
   void depthPointToColor(const Point3f& p, float* cu, float* cv) const;
+  /// depthPointToColor for p[k], k < count (bit-identical): (cu[k], cv[k]). Four points a
+  /// step in vector registers.
+  void depthPointsToColor(const Point3f* p, int count, float* cu, float* cv) const;
   /// deprojectDepth for the pixels (u0 + k * stride, v), k < count, of depth image row `row`
   /// at once: pts[k] for every non-zero raw value (bit-identical), the others untouched.
   void deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts) const;

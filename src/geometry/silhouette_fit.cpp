@@ -53,12 +53,13 @@ int projectCorners(const DepthRegistration& reg, const BoxOnPlane& box, const Bo
                                       ak * e1[2] + bk * e2[2] + hn[2]};
     }
   }
-  for (int k = 0; k < 8; ++k) {
+  for (int k = 0; k < 8; ++k)
     if (!(p[k].z > 0.01f)) return 0;
-    float u = 0, v = 0;
-    reg.depthPointToColor(p[k], &u, &v);
-    if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return 0;  // NaN or far outside
-    out[k] = Point2f{u, v};
+  float u[8], v[8];
+  reg.depthPointsToColor(p, 8, u, v);  // depthPointToColor of each, four at a time
+  for (int k = 0; k < 8; ++k) {
+    if (!(std::fabs(u[k]) < 1e6f && std::fabs(v[k]) < 1e6f)) return 0;  // NaN or far outside
+    out[k] = Point2f{u[k], v[k]};
   }
   return 8;
 }

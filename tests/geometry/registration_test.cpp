@@ -173,5 +173,37 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
   }
 }
 
+// depthPointsToColor (four points a step) must give depthPointToColor's bits for every point,
+// also behind the colour camera (NaN) and for a count that is no multiple of four.
+TEST(Registration, DepthPointsToColorIsBitIdenticalToPerPointCalls) {
+  auto bits = [](float f) {
+    std::uint32_t b = 0;
+    std::memcpy(&b, &f, sizeof b);
+    return b;
+  };
+  CameraCalibration rotated = test::d435Calibration(true);
+  const double r[9] = {0.999995075006061, -0.001206087048604549, -0.002897467455144469, 0.0011999946660047683,
+                       0.9999970676945017, -0.0021034769311152517, 0.0028999959351683757, 0.0020999896260130192,
+                       0.9999935900130293};
+  for (int i = 0; i < 9; ++i) rotated.depthToColor.rotation[i] = r[i];
+  for (const CameraCalibration& calib : {test::d435Calibration(false), test::d435Calibration(true), rotated}) {
+    DepthRegistration reg;
+    reg.configure(calib);
+    std::vector<Point3f> pts;
+    for (int i = 0; i < 23; ++i) {
+      const float t = static_cast<float>(i);
+      pts.push_back(Point3f{-1.5f + 0.13f * t, 0.9f - 0.07f * t, i % 5 == 4 ? -0.2f : 0.3f + 0.31f * t});
+    }
+    std::vector<float> cu(pts.size()), cv(pts.size());
+    reg.depthPointsToColor(pts.data(), static_cast<int>(pts.size()), cu.data(), cv.data());
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      float eu = 0, ev = 0;
+      reg.depthPointToColor(pts[k], &eu, &ev);
+      ASSERT_EQ(bits(cu[k]), bits(eu)) << k;
+      ASSERT_EQ(bits(cv[k]), bits(ev)) << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace cuboid
