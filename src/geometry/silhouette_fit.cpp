@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace cuboid {
 namespace {
@@ -295,30 +296,41 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
     gaps = gaps || hi[r] < lo[r];
   }
   int sum = 0, count = 0, grownSum = 0;
-  const int bandRows = (band + rowStep_ - 1) / rowStep_;  // the band's height in rows read
+  // Locals: the int stores below (grownFirst, grownLast) may alias the int members as far as
+  // the compiler knows, which would reload them every row. extendRow() writes the built
+  // ranges and prefix sums through the same storage, read here through these pointers.
+  const int x0 = x0_, rowStep = rowStep_;
+  const std::size_t stride = stride_;
+  const std::int32_t* const prefix = prefix_.data();
+  const int* const builtLo = builtLo_.data();
+  const int* const builtHi = builtHi_.data();
+  const int bandRows = (band + rowStep - 1) / rowStep;  // the band's height in rows read
   int* const grownFirst = grownFirst_.data() + bandRows;  // indexed by r
   int* const grownLast = grownLast_.data() + bandRows;
   const std::size_t j0 = static_cast<std::size_t>(rowFirst - y0_);  // the window row of r = 0
   const auto windowRow = [&](int r) {
-    return j0 + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(r) * rowStep_);
+    return j0 + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(r) * rowStep);
   };
   if (!gaps) {
     // Every row r in 0 .. rows - 1 has a span, and the dilated span of row r reaches as far
     // as the rows r - bandRows .. r + bandRows (clipped to the silhouette's) nearest the
     // leftmost and rightmost one.
-    for (int r = -bandRows; r < rows + bandRows; ++r) {
+    // One row; `spanned` (known at compile time) says whether r is a row of the silhouette
+    // (0 <= r < rows) or of the band above or below it, so the three runs of rows below need
+    // no test of it.
+    const auto oneRow = [&](int r, auto spannedFlag) {
+      constexpr bool spanned = decltype(spannedFlag)::value;
       const std::size_t j = windowRow(r);
       const int gl = lo[std::max(r - bandRows, std::min(r + bandRows, leftmost))] - band;
       const int gr = hi[std::max(r - bandRows, std::min(r + bandRows, rightmost))] + band;
-      const bool spanned = r >= 0 && r < rows;
-      // The prefix indices this row reads: gl - x0_, gr - x0_ + 1 and those of its span.
-      int iLo = std::min(gl, gr + 1) - x0_, iHi = std::max(gl, gr + 1) - x0_;
+      // The prefix indices this row reads: gl - x0, gr - x0 + 1 and those of its span.
+      int iLo = std::min(gl, gr + 1) - x0, iHi = std::max(gl, gr + 1) - x0;
       if (spanned) {
-        iLo = std::min(iLo, lo[r] - x0_);
-        iHi = std::max(iHi, hi[r] - x0_ + 1);
+        iLo = std::min(iLo, lo[r] - x0);
+        iHi = std::max(iHi, hi[r] - x0 + 1);
       }
-      if (iLo < builtLo_[j] || iHi > builtHi_[j]) extendRow(j, iLo, iHi);
-      const std::int32_t* const row = prefix_.data() + j * stride_ - x0_;  // row[x + 1] - row[x0]: x0 .. x
+      if (iLo < builtLo[j] || iHi > builtHi[j]) extendRow(j, iLo, iHi);
+      const std::int32_t* const row = prefix + j * stride - x0;  // row[x + 1] - row[x0]: x0 .. x
       if (spanned) {
         sum += row[hi[r] + 1] - row[lo[r]];
         count += hi[r] - lo[r] + 1;
@@ -326,7 +338,10 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
       grownSum += row[gr + 1] - row[gl];
       grownFirst[r] = gl;
       grownLast[r] = gr;
-    }
+    };
+    for (int r = -bandRows; r < 0; ++r) oneRow(r, std::false_type{});
+    for (int r = 0; r < rows; ++r) oneRow(r, std::true_type{});
+    for (int r = rows; r < rows + bandRows; ++r) oneRow(r, std::false_type{});
   } else {
     for (int r = -bandRows; r < rows + bandRows; ++r) {
       const std::size_t j = windowRow(r);
@@ -343,15 +358,15 @@ int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box,
       gr += band;
       int iLo = 1 << 30, iHi = -(1 << 30);
       if (!grownEmpty) {
-        iLo = gl - x0_;
-        iHi = gr - x0_ + 1;
+        iLo = gl - x0;
+        iHi = gr - x0 + 1;
       }
       if (spanned) {
-        iLo = std::min(iLo, lo[r] - x0_);
-        iHi = std::max(iHi, hi[r] - x0_ + 1);
+        iLo = std::min(iLo, lo[r] - x0);
+        iHi = std::max(iHi, hi[r] - x0 + 1);
       }
-      if (iLo <= iHi && (iLo < builtLo_[j] || iHi > builtHi_[j])) extendRow(j, iLo, iHi);
-      const std::int32_t* const row = prefix_.data() + j * stride_ - x0_;
+      if (iLo <= iHi && (iLo < builtLo[j] || iHi > builtHi[j])) extendRow(j, iLo, iHi);
+      const std::int32_t* const row = prefix + j * stride - x0;
       if (spanned) {
         sum += row[hi[r] + 1] - row[lo[r]];
         count += hi[r] - lo[r] + 1;
