@@ -158,31 +158,34 @@ void SilhouetteFit::extendRow(std::size_t j, int iLo, int iHi) {
   // Prefix index i follows column x0_ + i - 1: its term is +1 for the class, -1 for none
   // (and for the padding outside the image), 0 for another class.
   const int y = y0_ + static_cast<int>(j);
+  // A local: the int stores into the row may alias the member as far as the compiler knows,
+  // which would reload it every column.
+  const int x0 = x0_;
   const bool inImage = y >= 0 && y < height_;
   const std::uint8_t* const m = inImage ? map_.row(y) : nullptr;
   const int inLo = inImage ? 0 : width_, inHi = inImage ? width_ - 1 : width_ - 1;  // columns of the image
   if (iHi > hi) {
     std::int32_t acc = row[hi];
-    int x = x0_ + hi;  // the column of prefix index hi + 1
-    const int xEnd = x0_ + iHi - 1;
-    for (; x <= std::min(xEnd, inLo - 1); ++x) row[x - x0_ + 1] = --acc;
+    int x = x0 + hi;  // the column of prefix index hi + 1
+    const int xEnd = x0 + iHi - 1;
+    for (; x <= std::min(xEnd, inLo - 1); ++x) row[x - x0 + 1] = --acc;
     for (; x <= std::min(xEnd, inHi); ++x) {
       acc += term_[m[x]];
-      row[x - x0_ + 1] = acc;
+      row[x - x0 + 1] = acc;
     }
-    for (; x <= xEnd; ++x) row[x - x0_ + 1] = --acc;
+    for (; x <= xEnd; ++x) row[x - x0 + 1] = --acc;
     hi = iHi;
   }
   if (iLo < lo) {
     std::int32_t acc = row[lo];
-    int x = x0_ + lo - 1;  // the column of prefix index lo
-    const int xEnd = x0_ + iLo;
-    for (; x >= std::max(xEnd, inHi + 1); --x) row[x - x0_] = ++acc;
+    int x = x0 + lo - 1;  // the column of prefix index lo
+    const int xEnd = x0 + iLo;
+    for (; x >= std::max(xEnd, inHi + 1); --x) row[x - x0] = ++acc;
     for (; x >= std::max(xEnd, inLo); --x) {
       acc -= term_[m[x]];
-      row[x - x0_] = acc;
+      row[x - x0] = acc;
     }
-    for (; x >= xEnd; --x) row[x - x0_] = ++acc;
+    for (; x >= xEnd; --x) row[x - x0] = ++acc;
     lo = iLo;
   }
 }
