@@ -173,18 +173,27 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   float* const fy = fy_.data();
   float* const fz = fz_.data();
   float* const ft = ft_.data();
+  // Written through raw pointers with the count and the inlier model in locals (the size set
+  // once): push() would check the capacity every point, and the float stores would reload
+  // the model's parameters.
+  const InlierModel inlier = params.inlier;
+  std::uint32_t* const freeIdx = free_.data();
+  const std::size_t freeCap = free_.capacity();
+  std::size_t freeCount = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] == freeLabel && finite(points[i])) {
-      const std::size_t k = free_.size();
-      if (!free_.push(static_cast<std::uint32_t>(i))) break;
+      if (freeCount == freeCap) break;
+      freeIdx[freeCount] = static_cast<std::uint32_t>(i);
       const Point3f& p = points[i];
-      fx[k] = p.x;
-      fy[k] = p.y;
-      fz[k] = p.z;
-      ft[k] = params.inlier.thresholdAt(p.z);
+      fx[freeCount] = p.x;
+      fy[freeCount] = p.y;
+      fz[freeCount] = p.z;
+      ft[freeCount] = inlier.thresholdAt(p.z);
+      ++freeCount;
     }
   }
-  const std::size_t nFree = free_.size();
+  free_.resize(freeCount);
+  const std::size_t nFree = freeCount;
   const std::size_t minInliers = params.minInliers > 3 ? static_cast<std::size_t>(params.minInliers) : 3;
   if (nFree < 3 || nFree < minInliers) return result;  // TooFewPoints
 
