@@ -186,21 +186,33 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
     return;
   // Step 1: a sparse, even sample of the whole image; the ground is large, so every
   // 8th pixel still gives thousands of points at a fraction of the cost.
-  framePoints_.clear();
-  frameLabels_.clear();
+  // Written through raw pointers with the count and the limit in locals (the sizes set
+  // once): push() would check the capacity every point, and the float stores would reload
+  // the parameters (both vectors have the frame's capacity).
   const int s = params_.groundSampleStride;
   const int rowCount = s / 2 < depth.width ? (depth.width - s / 2 + s - 1) / s : 0;  // u = s/2, s/2 + s, ...
+  const std::size_t cap = framePoints_.capacity() < frameLabels_.capacity() ? framePoints_.capacity()
+                                                                            : frameLabels_.capacity();
+  Point3f* const pts = framePoints_.data();
+  std::uint8_t* const labels = frameLabels_.data();
+  const Point3f* const rowPts = rowPoints_.data();
+  const float maxDepth = params_.maxDepthM;
+  std::size_t np = 0;
   for (int v = s / 2; v < depth.height; v += s) {
     const std::uint16_t* row = depth.row(v);
     reg_.deprojectRow(row, v, s / 2, s, rowCount, rowPoints_.data());
     for (int u = s / 2, k = 0; u < depth.width; u += s, ++k) {
       if (row[u] == 0) continue;
-      const Point3f p = rowPoints_[static_cast<std::size_t>(k)];
-      if (!(p.z > 0) || p.z > params_.maxDepthM) continue;
-      if (!framePoints_.push(p)) break;
-      frameLabels_.push(kFree);
+      const Point3f p = rowPts[static_cast<std::size_t>(k)];
+      if (!(p.z > 0) || p.z > maxDepth) continue;
+      if (np == cap) break;
+      pts[np] = p;
+      labels[np] = kFree;
+      ++np;
     }
   }
+  framePoints_.resize(np);
+  frameLabels_.resize(np);
   // Step 2: the largest plane. It must hold a fair share of the valid pixels (15%) to
   // count as the ground, else a small table top or wall patch could pose as it.
   SplitMix64 rng(mixSeed(params_.seed, 0xF4A3EULL));
@@ -286,13 +298,16 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const Point2f* const px = colorPx_.data();
   const Plane ground = frameGround_;
   int* const hist = groundHist_;
+  // A local copy of the view, for the same reason: through the reference its size, stride
+  // and data would be reloaded for every look-up.
+  const ImageView<const std::uint8_t> map = classMap;
   for (std::size_t i = 0; i < n; ++i) {
     const float h = ground.signedDistance(pts[i]);
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
     // Only points within reach can be ground; the others skip the look-up (their flag is
     // never read: the mean below takes heights inside the chosen window only).
-    if (useMap && inReach) brick = anyLabelNear(classMap, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
+    if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
     hs[i] = h;
     use[i] = brick ? 0 : 1;
     if (brick || !inReach) continue;
@@ -315,8 +330,8 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   double sum = 0;
   int used = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (groundUse_[i] == 0) continue;
-    const float h = heights_[i];
+    if (use[i] == 0) continue;
+    const float h = hs[i];
     if (h >= lo && h < hi) {
       sum += static_cast<double>(h);
       ++used;
@@ -603,6 +618,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const float sigmas = params_.noiseSigmas, rms = noiseRms_;
     const int levels = params_.maxStackLevels;
     const bool overFrame = frameGroundValid_;
+    const ImageView<const std::uint8_t> map = cmap;  // a local copy: no reloads per look-up
     for (std::size_t i = 0; i < n; ++i) {
       const Point3f& p = pts[i];
       // Over the frame ground, the local ground lies frameOffset higher (0 without one).
@@ -619,7 +635,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         // kept apart by the 3-D distance test; each cluster's level comes from its median.
         if (h >= kh - below - noise && h <= kh + over + noise) group = 1;
       }
-      if (group != 0 && useMap && !anyLabelNear(cmap, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
+      if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
         group = 0;
       grp[i] = group;
       candidates += group;
@@ -637,13 +653,15 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   grid.height = gridH_;
   grid.cells = Span<const std::int32_t>(cells_.data(), cells_.size());
   grid.points = points_.span();
+  grid.cellOf = Span<const std::uint32_t>(cellOf_.data(), cellOf_.size());
   if (cells_.size() < cellCount) grid.height = static_cast<int>(cells_.size()) / gridW_;
   ClusterParams cp;
   cp.radiusCells = 1;
   cp.toleranceM = params_.clusterToleranceM;
   cp.perMeterM = 2.2f * static_cast<float>(stride) / static_cast<float>(calib.depth.fx);
   cp.perMeter2M = 1.42f * params_.noiseSigmas * noiseRms_;
-  clusterOf_.assign(n, -1);
+  // Sized only: cluster() starts by setting every label to -1.
+  clusterOf_.resize(n);
   const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
@@ -657,7 +675,9 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
-  order_.assign(n, 0);
+  // Sized only: the loop below writes entries 0 .. clusterStart_[kept] - 1, and nothing
+  // reads past them (the clusters' ranges; joined pieces are copied to the tail).
+  order_.resize(n);
   cursor_.clear();
   for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
   for (std::size_t i = 0; i < n; ++i) {
