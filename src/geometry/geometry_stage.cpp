@@ -1272,8 +1272,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // where the box was posed; the measured median there is pulled down by the side faces in
   // the cluster).
   const float topH = silhouette || colorFitted ? kh : medianH;
-  Detection det = makeDetection(request.classId, rect.cx, rect.cy, topH, rect.angleRad, fitCa, fitSa, lengthM, widthM);
-  det.heightM = medianH;
+  Detection det =
+      makeDetection(request.classId, rect.cx, rect.cy, topH, rect.angleRad, fitCa, fitSa, lengthM, widthM, medianH);
   // Score: 1 for a perfect fit, falling linearly with each relative error.
   const float eL = std::fabs(lengthM - dims.lengthM) / (tolL + inflateL);
   const float eW = std::fabs(widthM - dims.widthM) / (tolW + inflateW);
@@ -1340,8 +1340,7 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
     for (int k = 0; k < 2; ++k) {
       const float yaw = wrapAxisAngle(pose[k].yawRad);
       Detection det = makeDetection(request.classId, pose[k].a, pose[k].b, kh, yaw, std::cos(yaw), std::sin(yaw),
-                                    dims.lengthM, dims.widthM);
-      det.heightM = medianH;
+                                    dims.lengthM, dims.widthM, medianH);
       // The fit's agreement stands for the size match the depth outline could not give.
       det.score = clamp01(0.5f * (score[k].agreement() + 1.0f - static_cast<float>(bands.unexplained) /
                                                                   static_cast<float>(bands.band)));
@@ -1391,7 +1390,7 @@ BoxOnPlane GeometryStage::brickBox(const ClassDims& dims, float topM) const {
 }
 
 Detection GeometryStage::makeDetection(int classId, float a, float b, float topH, float yawRad, float ca, float sa,
-                                       float lengthM, float widthM) const {
+                                       float lengthM, float widthM, float heightM) const {
   // Step 10e: the detection: the rectangle's centre (not the mean of the points, which
   // drifts towards the densely sampled near side) at the top's height.
   Detection det;
@@ -1406,7 +1405,7 @@ Detection GeometryStage::makeDetection(int classId, float a, float b, float topH
   det.sizeM[0] = lengthM;
   det.sizeM[1] = widthM;
   det.yawRad = yawRad;
-  det.heightM = topH;
+  det.heightM = heightM;
   // The top face's corners in the colour image, for overlays (not part of the output, so
   // libm's last bits here cannot make two platforms disagree).
   for (int k = 0; k < 4; ++k) {

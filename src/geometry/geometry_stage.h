@@ -160,9 +160,10 @@ private:
   // The class's box on the current ROI's ground, its top at topM (step 10g).
   BoxOnPlane brickBox(const ClassDims& dims, float topM) const;
   // A detection of a top centred at (a, b) in the ground basis, at height topH, its length
-  // axis (ca, sa) at yawRad.
+  // axis (ca, sa) at yawRad; its reported height is the measured one, heightM (the cluster's
+  // median).
   Detection makeDetection(int classId, float a, float b, float topH, float yawRad, float ca, float sa, float lengthM,
-                          float widthM) const;
+                          float widthM, float heightM) const;
 
   bool configured_ = false;
   bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()

@@ -65,6 +65,17 @@ float distance(const float a[3], const Point3f& b) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+// The union of the default colour boxes of boxes i and j: one candidate over both.
+void unionRoi(const SynthScene& scene, std::size_t i, std::size_t j, int out[4]) {
+  int a[4], b[4];
+  scene.colorRoi(i, a);
+  scene.colorRoi(j, b);
+  out[0] = std::min(a[0], b[0]);
+  out[1] = std::min(a[1], b[1]);
+  out[2] = std::max(a[2], b[2]);
+  out[3] = std::max(a[3], b[3]);
+}
+
 // True when all 8 corners of box i project inside the colour image (4 px margin).
 bool fullyInColour(const SynthScene& scene, std::size_t i) {
   int roi[4];
@@ -525,10 +536,8 @@ TEST(GeometryStage, JoinsOnlyPiecesWithThePlateBetween) {
     block.b = brick.b + off * std::sin(0.7f);
     brick.plateLengthM = 0.15f;
     scene.boxes = {block, brick};
-    int a[4], b[4];
-    scene.colorRoi(0, a);
-    scene.colorRoi(1, b);
-    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    int both[4];
+    unionRoi(scene, 0, 1, both);
     const RoiRun run = runRoi(scene, 0, both, true);
     ASSERT_EQ(run.detections.size(), 1u) << "side " << side;
     EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(1)), 0.03f) << "side " << side;
@@ -553,10 +562,8 @@ TEST(GeometryStage, SplitsTouchingBricksOfOneColour) {
       right.b = scene.axisB() + c * off + s * shift;
       scene.boxes = {left, right};
       // One colour box over both bricks.
-      int a[4], b[4];
-      scene.colorRoi(0, a);
-      scene.colorRoi(1, b);
-      const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+      int both[4];
+      unionRoi(scene, 0, 1, both);
       const RoiRun run = runRoi(scene, 0, both, useMap);
       const RoiDebug& dbg = run.debug;
       ASSERT_EQ(run.outcome, RoiOutcome::Confirmed) << "shift " << shift << " map " << useMap << ": cluster 0 measured "
@@ -825,10 +832,8 @@ TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
     scene.boxes = {left, right};
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     ++pairs;
-    int a[4], b[4];
-    scene.colorRoi(0, a);
-    scene.colorRoi(1, b);
-    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    int both[4];
+    unionRoi(scene, 0, 1, both);
     Config noColour = Config::defaults();
     noColour.geometry.colorFitMaxShiftM = 0;
     for (int pass = 0; pass < 2; ++pass) {
@@ -953,10 +958,8 @@ TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
     scene.boxes = {ground, stacked, base};
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     expected += 2;
-    int a[4], b[4];
-    scene.colorRoi(0, a);
-    scene.colorRoi(1, b);
-    const int both[4] = {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+    int both[4];
+    unionRoi(scene, 0, 1, both);
     const RoiRun run = runRoi(scene, 2, both, true, Config::defaults());
     bool hit[2] = {false, false};
     for (const Detection& d : run.detections) {
@@ -1115,9 +1118,8 @@ TEST(GeometryStage, TinyCapacitiesAreCountedNotCrashed) {
   config.geometry.minPlaneInliers = 3;
   config.geometry.minClusterPoints = 3;
   // The ROI of both bricks together.
-  int a[4], b[4];
-  scene.colorRoi(0, a);
-  scene.colorRoi(1, b);
+  int both[4];
+  unionRoi(scene, 0, 1, both);
   Image<std::uint16_t> depth;
   scene.renderDepth(depth);
   for (int pointCap : {16, 200, 40000}) {
@@ -1128,10 +1130,7 @@ TEST(GeometryStage, TinyCapacitiesAreCountedNotCrashed) {
     stage.beginFrame(depth.view().asConst(), stats);
     RoiRequest req;
     req.classId = 0;
-    req.colorRoi[0] = std::min(a[0], b[0]);
-    req.colorRoi[1] = std::min(a[1], b[1]);
-    req.colorRoi[2] = std::max(a[2], b[2]);
-    req.colorRoi[3] = std::max(a[3], b[3]);
+    std::copy(both, both + 4, req.colorRoi);
     FixedVector<Detection> out(4);
     const RoiOutcome outcome = stage.verify(req, depth.view().asConst(), out, stats);
     EXPECT_LE(out.size(), 1u) << pointCap;
