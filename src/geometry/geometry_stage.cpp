@@ -1114,16 +1114,17 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // (kMinSingleAgreement of its pixels) and the band around it must be nearly free of it
   // (at most kMaxSingleSpill): the colour ends where one brick does, so the outline's width
   // is the depth's error (two touching bricks leave the class in the band).
+  // That fit, from the outline, is the one step 10g starts with: kept for it.
   bool sizedByColour = false;
+  BoxPose sizedPose{rect.cx, rect.cy, rect.angleRad};
+  SilhouetteScore sizedScore;
   if (kind == ClusterKind::Whole && lengthFits && !widthFits && widthM > dims.widthM && widthM <= 2.5f * dims.widthM &&
       level == 1 && range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 && !request.classMap.empty()) {
-    BoxPose pose{rect.cx, rect.cy, rect.angleRad};
-    SilhouetteScore fitScore;
     sizedByColour = colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1),
-                                  brickBox(dims, kh), params_.colorFitMaxShiftM, &pose, &fitScore) &&
-                    fitScore.band > 0 &&
-                    static_cast<float>(fitScore.matched) >= kMinSingleAgreement * static_cast<float>(fitScore.inside) &&
-                    static_cast<float>(fitScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(fitScore.band);
+                                  brickBox(dims, kh), params_.colorFitMaxShiftM, &sizedPose, &sizedScore) &&
+                    sizedScore.band > 0 &&
+                    static_cast<float>(sizedScore.matched) >= kMinSingleAgreement * static_cast<float>(sizedScore.inside) &&
+                    static_cast<float>(sizedScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(sizedScore.band);
   }
   if (!sizedByColour && (!lengthFits || !widthFits)) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering
@@ -1227,10 +1228,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   bool colorFitted = false;
   if (params_.colorFitMaxShiftM > 0 && !request.classMap.empty() && range >= params_.colorFitMinRangeM) {
     const BoxOnPlane box = brickBox(dims, kh);
-    BoxPose pose{rect.cx, rect.cy, rect.angleRad};
-    SilhouetteScore fitScore;
+    BoxPose pose = sizedByColour ? sizedPose : BoxPose{rect.cx, rect.cy, rect.angleRad};
+    SilhouetteScore fitScore = sizedScore;
     const auto label = static_cast<std::uint8_t>(request.classId + 1);
-    bool fitted = colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &pose, &fitScore);
+    // A top sized by colour (step 10c''') was fitted from this start already.
+    const bool fitted = sizedByColour ||
+                        colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &pose, &fitScore);
     // A fit that ended at its reach was held back there (the depth outline of a far top can
     // be further off, its side faces and noise pulling it towards the camera): it goes on
     // once more from where it stopped, within the same reach again.
@@ -1419,6 +1422,28 @@ Detection GeometryStage::makeDetection(int classId, float a, float b, float topH
   return det;
 }
 
+template <class Key>
+bool GeometryStage::testGroups(const RoiRequest& request, std::size_t begin, std::size_t end, int firstKey, int lastKey,
+                               const Key& key, ClusterKind kind, FixedVector<Detection>& out, FrameStats& stats,
+                               bool* confirmed) {
+  // Group order_[begin, end) key by key (a partition pass per key: at most 8; the unstable
+  // std::partition, because the stable one may allocate), then test each group of at least
+  // minClusterPoints as a cluster of its own. Points of no key in range are in no group.
+  const std::size_t before = out.size();
+  const bool wasConfirmed = *confirmed;
+  std::uint32_t* first = order_.data() + begin;
+  std::uint32_t* const last = order_.data() + end;
+  for (int k = firstKey; k <= lastKey; ++k) {
+    std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return key(i) == k; });
+    const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
+    if (e - b >= static_cast<std::size_t>(params_.minClusterPoints)) testCluster(request, b, e, kind, out, stats, confirmed);
+    first = mid;
+  }
+  if (out.size() > before) return true;
+  *confirmed = wasConfirmed;
+  return false;
+}
+
 bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, std::size_t end, const ClassDims& dims,
                                  FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
   auto levelOf = [&](std::uint32_t i) {
@@ -1426,17 +1451,11 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
     return std::max(1, std::min(k, params_.maxStackLevels));
   };
   const auto minPoints = static_cast<std::size_t>(params_.minClusterPoints);
-  int levels = 0;
-  for (int k = 1; k <= params_.maxStackLevels; ++k) {
-    std::size_t n = 0;
-    for (std::size_t j = begin; j < end; ++j) n += levelOf(order_[j]) == k ? 1 : 0;
-    levels += n >= minPoints ? 1 : 0;
-  }
-  if (levels < 2) return false;
   // Two tops make two modes of height: some pair of neighbouring levels must each hold
   // minClusterPoints near the level and, halfway between them, fewer than half as many
   // (windows of the same width). Heights of one top between the levels (a 0.3 m box for
-  // 0.2 m bricks), or one level with a tail, stay one cluster.
+  // 0.2 m bricks), or one level with a tail, stay one cluster. (Two such levels each hold
+  // minClusterPoints nearest to them, so each level's cluster below can be tested.)
   bool twoModes = false;
   for (int k = 1; k < params_.maxStackLevels && !twoModes; ++k) {
     const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
@@ -1452,19 +1471,7 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
   }
   if (!twoModes) return false;
   stats.add(Counter::LevelSplitClusters);
-  const std::size_t before = out.size();
-  const bool wasConfirmed = *confirmed;
-  std::uint32_t* first = order_.data() + begin;
-  std::uint32_t* const last = order_.data() + end;
-  for (int k = 1; k <= params_.maxStackLevels; ++k) {
-    std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return levelOf(i) == k; });
-    const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
-    if (e - b >= minPoints) testCluster(request, b, e, ClusterKind::Level, out, stats, confirmed);
-    first = mid;
-  }
-  if (out.size() > before) return true;
-  *confirmed = wasConfirmed;
-  return false;
+  return testGroups(request, begin, end, 1, params_.maxStackLevels, levelOf, ClusterKind::Level, out, stats, confirmed);
 }
 
 bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,
@@ -1486,23 +1493,8 @@ bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, s
     if ((s > 0 && into < seam) || (s + 1 < parts && into > step - seam)) return -1;
     return s;
   };
-  // Group order_[begin, end) strip by strip (a partition pass per strip: parts <= 8; the
-  // unstable std::partition, because the stable one may allocate), then
-  // test each strip as a cluster of its own, without splitting again.
-  const std::size_t before = out.size();
-  const bool wasConfirmed = *confirmed;
-  std::uint32_t* first = order_.data() + begin;
-  std::uint32_t* const last = order_.data() + end;
-  for (int s = 0; s < parts; ++s) {
-    std::uint32_t* mid = std::partition(first, last, [&](std::uint32_t i) { return strip(i) == s; });
-    const auto b = static_cast<std::size_t>(first - order_.data()), e = static_cast<std::size_t>(mid - order_.data());
-    if (e - b >= static_cast<std::size_t>(params_.minClusterPoints))
-      testCluster(request, b, e, ClusterKind::Strip, out, stats, confirmed);
-    first = mid;
-  }
-  if (out.size() > before) return true;
-  *confirmed = wasConfirmed;
-  return false;
+  // Each strip is a cluster of its own, not split again.
+  return testGroups(request, begin, end, 0, parts - 1, strip, ClusterKind::Strip, out, stats, confirmed);
 }
 
 }  // namespace cuboid

@@ -142,6 +142,12 @@ private:
   bool plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) const;
   // Splits order_[begin, end) into `parts` equal strips across the rectangle axis (ux, uy)
   // (from `lo`, strip width `step`, metres in ground coordinates) and tests each strip.
+  // Tests the points of order_[begin, end) with key(i) == k, for each k in firstKey ..
+  // lastKey, as clusters of `kind` (shared by splitCluster and splitByLevel). True when one
+  // gave a detection; otherwise *confirmed is as it was.
+  template <class Key>
+  bool testGroups(const RoiRequest& request, std::size_t begin, std::size_t end, int firstKey, int lastKey,
+                  const Key& key, ClusterKind kind, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
   bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
                     float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
 
