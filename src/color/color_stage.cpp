@@ -102,7 +102,7 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
     return false;
   }
   out.momentAngleRad = c.orientationRad();
-  out.polygonVertices = vertices;  // maxPolygonVertices + 1 stands for "more" (ragged)
+  out.polygonVertices = vertices;  // over maxPolygonVertices: "more" (the count stops early)
   // Step 3d: the enlarged box handed to the depth stage.
   const int w = c.bbox[2] - c.bbox[0] + 1, h = c.bbox[3] - c.bbox[1] + 1;
   const int gx = std::max(params_.roiMarginPx, static_cast<int>(std::ceil(params_.roiEnlarge * static_cast<float>(w))));
