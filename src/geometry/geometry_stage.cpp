@@ -17,6 +17,11 @@ constexpr long kProbeCells = 256;
 // mask there: another colour's brick in front, a wrong class map). A white magnet plate
 // covers up to half of a red top, so a true fit may hold little more than half.
 constexpr float kMinFitAgreement = 0.35f;
+// ... nor one whose band holds at least this share of the class: then the class's colour
+// covers the ground around the top too (sand read as orange under a warm white balance) and
+// nothing holds the fit, which wanders within its reach. On the synthetic sets a true top's
+// band held at most 0.83 of the class (two touching bricks of one colour).
+constexpr float kMaxFitSpill = 0.9f;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
@@ -1248,7 +1253,9 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
         fitScore = furtherScore;
       }
     }
-    if (fitted && fitScore.agreement() >= kMinFitAgreement) {
+    const bool heldByBand = fitScore.band == 0 || static_cast<float>(fitScore.bandMatched) <
+                                                       kMaxFitSpill * static_cast<float>(fitScore.band);
+    if (fitted && fitScore.agreement() >= kMinFitAgreement && heldByBand) {
       rect.cx = pose.a;
       rect.cy = pose.b;
       rect.angleRad = wrapAxisAngle(pose.yawRad);

@@ -929,6 +929,63 @@ TEST(GeometryStage, AFarLongBrickTooWideInDepthIsOneBrickByColour) {
   std::printf("[ far long ] %d bricks: %d found, %d without the colour\n", placed, found, foundWithoutColour);
 }
 
+// A brick on ground that reads as its own class (sand labelled orange under a warm white
+// balance, grass labelled green): the colour fit has nothing to hold it, as its band is the
+// class too, and would wander within its reach (the synthetic `medium` set with red x 1.15
+// and blue x 0.85 had 4 orange tops placed 21-28 cm off). Such a fit is not used: the top
+// keeps its depth outline, and every top is found as near as with no colour fit at all.
+TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
+  Config noColour = Config::defaults();
+  noColour.geometry.colorFitMaxShiftM = 0;
+  int placed = 0, near = 0, nearWithoutColour = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox brick;
+    brick.classId = k % 2 == 0 ? 3 : 1;
+    brick.lengthM = brick.classId == 3 ? 1.8f : 0.6f;
+    brick.yawRad = -0.6f + 0.25f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(2.2f + 0.15f * static_cast<float>(k), 0.75f, brick);
+    scene.seed = static_cast<std::uint64_t>(1200 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    Image<std::uint16_t> depth;
+    scene.renderDepth(depth);
+    Image<std::uint8_t> classMap;
+    scene.renderClassMap(classMap);
+    const auto label = static_cast<std::uint8_t>(brick.classId + 1);
+    for (int y = 0; y < classMap.height(); ++y) {
+      std::uint8_t* row = classMap.row(y);
+      for (int x = 0; x < classMap.width(); ++x) row[x] = row[x] == 0 ? label : row[x];
+    }
+    int roi[4];
+    scene.colorRoi(0, roi);
+    for (int pass = 0; pass < 2; ++pass) {
+      GeometryStage stage;
+      ASSERT_TRUE(stage.configure(pass == 0 ? Config::defaults() : noColour, scene.calib).isOk());
+      FrameStats stats;
+      FixedVector<Detection> out(8);
+      stage.beginFrame(depth.view().asConst(), stats);
+      RoiRequest req;
+      req.classId = brick.classId;
+      std::copy(roi, roi + 4, req.colorRoi);
+      req.classMap = classMap.view().asConst();
+      stage.verify(req, depth.view().asConst(), out, stats);
+      float best = 1e9f;
+      for (const Detection& d : out) best = std::min(best, distance(d.centerM, scene.topCenter(0)));
+      if (best < 0.06f) ++(pass == 0 ? near : nearWithoutColour);
+      if (pass == 0) {
+        EXPECT_LE(out.size(), 1u) << "k " << k;
+        const RoiDebug& dbg = stage.lastRoi();
+        for (int c = 0; c < dbg.clustersTested && c < RoiDebug::kMaxClusters; ++c)
+          EXPECT_EQ(dbg.colorFit[c].inside, 0) << "a colour fit was used, k " << k;
+      }
+    }
+  }
+  ASSERT_GE(placed, 5);
+  EXPECT_GE(nearWithoutColour, placed - 1);
+  EXPECT_EQ(near, nearWithoutColour);
+  std::printf("[ class ground ] %d bricks: %d within 6 cm (%d with no colour fit)\n", placed, near, nearWithoutColour);
+}
+
 // A brick on the ground touching one of its colour stacked beside it (on a base of another
 // colour, on the far side): one cluster, because every height from the first level's band
 // up is some level's band, with its median between the levels (none of these 12 tops was
