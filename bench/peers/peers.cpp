@@ -145,24 +145,22 @@ private:
       // Step 2: outer contours (8-connected, like our components), area, polygon, rectangle.
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-      for (std::vector<cv::Point>& c : contours) {
-        const double area = cv::contourArea(c) + 0.5 * cv::arcLength(c, true) + 1.0;
-        if (area < cfg_.color.minAreaPx) {
-          stats_.add(Counter::SmallRegions);
-          continue;
-        }
+      // A contour's region measures: area (pixels, as our components count them), rectangle.
+      auto measure = [](const std::vector<cv::Point>& c, double* area, cv::RotatedRect* rect) {
+        *area = cv::contourArea(c) + 0.5 * cv::arcLength(c, true) + 1.0;
+        // minAreaRect runs through pixel centres; +1 a side covers the pixel squares.
+        *rect = cv::minAreaRect(c);
+        rect->size.width += 1.0f;
+        rect->size.height += 1.0f;
+      };
+      auto ragged = [this](const std::vector<cv::Point>& c, double area, const cv::RotatedRect& rect) {
         std::vector<cv::Point> poly;
         cv::approxPolyDP(c, poly, static_cast<double>(cfg_.color.polygonEpsilonPx), true);
-        // minAreaRect runs through pixel centres; +1 a side covers the pixel squares.
-        cv::RotatedRect rect = cv::minAreaRect(c);
-        rect.size.width += 1.0f;
-        rect.size.height += 1.0f;
         // Too many vertices is texture unless the region fills its rectangle (our step 3b').
-        if (static_cast<int>(poly.size()) > cfg_.color.maxPolygonVertices &&
-            !(area >= static_cast<double>(cfg_.color.raggedMinFill) * static_cast<double>(rect.size.area()))) {
-          stats_.add(Counter::TexturedRegions);
-          continue;
-        }
+        return static_cast<int>(poly.size()) > cfg_.color.maxPolygonVertices &&
+               !(area >= static_cast<double>(cfg_.color.raggedMinFill) * static_cast<double>(rect.size.area()));
+      };
+      auto add = [&](std::vector<cv::Point>& c, double area, const cv::RotatedRect& rect) {
         Candidate cand;
         cand.classId = static_cast<int>(k);
         cand.areaPx = area;
@@ -181,6 +179,43 @@ private:
         cand.roi[3] = std::min(rgb.rows - 1, cand.bbox[3] + gy);
         cand.contour = std::move(c);
         all.push_back(std::move(cand));
+      };
+      for (std::vector<cv::Point>& c : contours) {
+        double area = 0;
+        cv::RotatedRect rect;
+        measure(c, &area, &rect);
+        if (area < cfg_.color.minAreaPx) {
+          stats_.add(Counter::SmallRegions);
+          continue;
+        }
+        if (!ragged(c, area, rect)) {
+          add(c, area, rect);
+          continue;
+        }
+        stats_.add(Counter::TexturedRegions);
+        // Our step 3e: the textured region's mask opened with a 3x3 square; its solid parts
+        // that fill 0.72 of their rectangle are candidates, and its specks leave the labels.
+        const cv::Rect br = cv::boundingRect(c);
+        cv::Mat region = cv::Mat::zeros(br.height, br.width, CV_8UC1);
+        const std::vector<std::vector<cv::Point>> one{c};
+        cv::drawContours(region, one, 0, cv::Scalar(255), cv::FILLED, cv::LINE_8, cv::noArray(), INT_MAX,
+                         cv::Point(-br.x, -br.y));
+        cv::bitwise_and(region, mask_(br), region);
+        cv::Mat opened;
+        cv::morphologyEx(region, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)),
+                         cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+        stats_.add(Counter::OpenedRegions);
+        cv::Mat specks = region & ~opened;
+        labels_(br).setTo(0, specks);
+        std::vector<std::vector<cv::Point>> parts;
+        cv::findContours(opened, parts, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, br.tl());
+        for (std::vector<cv::Point>& q : parts) {
+          double qa = 0;
+          cv::RotatedRect qr;
+          measure(q, &qa, &qr);
+          if (qa < cfg_.color.minAreaPx || ragged(q, qa, qr) || qa < 0.72 * static_cast<double>(qr.size.area())) continue;
+          add(q, qa, qr);
+        }
       }
     }
     stats_.add(Counter::Candidates, static_cast<std::uint32_t>(all.size()));

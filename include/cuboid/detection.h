@@ -15,6 +15,8 @@ enum class Counter : int {
   DroppedComponents,      ///< components lost because the label table was full
   SmallRegions,           ///< components below the minimum area
   TexturedRegions,        ///< components whose polygon needed too many lines (grass)
+  OpenedRegions,          ///< textured regions re-examined without their specks (colour step 3e)
+  UnopenedRegions,        ///< textured regions beyond capacities.maxCandidates, not re-examined
   TruncatedContours,      ///< contours cut at the contour-point capacity
   Candidates,             ///< candidates after the area/shape filters
   VotedOut,               ///< candidates dropped by region voting (overlap > threshold)

@@ -31,10 +31,16 @@ Status ColorStage::configure(const Config& config, int width, int height) {
     return Status::error(Errc::OutOfRange, "capacities.maxCandidates = %d must be >= 1", cap.maxCandidates);
   CUBOID_TRY(table_.configure(config.classes));
   CUBOID_TRY(labeler_.configure(width, height, cap.maxComponents));
+  CUBOID_TRY(openedLabeler_.configure(width, height, cap.maxComponents));
   params_ = p;
   width_ = width;
   height_ = height;
   classMap_.allocate(width, height);
+  eroded_.allocate(width, height);
+  spread_.allocate(width, height);
+  member_.allocate(width, height);
+  opened_.allocate(width, height);
+  textured_.init(static_cast<std::size_t>(cap.maxCandidates));
   const std::size_t contourCap = static_cast<std::size_t>(cap.maxContourPoints);
   contour_.init(contourCap);
   keep_.init(contourCap);
@@ -51,13 +57,15 @@ Status ColorStage::configure(const Config& config, int width, int height) {
   return Status::ok();
 }
 
-bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& stats) {
+bool ColorStage::describe(const ComponentStats& c, const ImageView<const std::uint8_t>& map, Candidate& out,
+                          FrameStats& stats, bool* textured) {
+  if (textured != nullptr) *textured = false;
   // Step 3a: the outer contour. A contour longer than the capacity cannot be a brick's
   // outline at any sensible capacity (a convex blob's 8-connected contour is shorter than
   // 2 (w + h)); it is counted and the region dropped rather than judged on a fragment.
   // Traced on the 8-bit class map, which is equivalent for a connected component (contour.h)
   // and lets the labeller skip painting its 32-bit component map.
-  const ContourTrace trace = traceOuterContour(classMap_.view().asConst(), static_cast<std::uint8_t>(c.classId + 1),
+  const ContourTrace trace = traceOuterContour(map, static_cast<std::uint8_t>(c.classId + 1),
                                                c.startX, c.startY, c.bbox, Span<PointI>(contour_.data(), contour_.capacity()));
   if (trace.truncated) {
     stats.add(Counter::TruncatedContours);
@@ -98,7 +106,10 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
                                Span<const std::int32_t>(rowMax_.data(), rowCount),
                                Span<PointI>(hull_.data(), hull_.capacity()));
   if (ragged && !(static_cast<float>(c.areaPx) >= params_.raggedMinFill * out.rect.lengthPx * out.rect.widthPx)) {
-    stats.add(Counter::TexturedRegions);
+    if (textured != nullptr) {
+      stats.add(Counter::TexturedRegions);
+      *textured = true;
+    }
     return false;
   }
   out.momentAngleRad = c.orientationRad();
@@ -112,6 +123,117 @@ bool ColorStage::describe(const ComponentStats& c, Candidate& out, FrameStats& s
   out.roi[2] = std::min(width_ - 1, c.bbox[2] + gx);
   out.roi[3] = std::min(height_ - 1, c.bbox[3] + gy);
   return true;
+}
+
+namespace {
+// Step 3e: a region found in a textured one must fill this share of its minimum-area
+// rectangle. A brick's image (its top and the sides in view, a convex hexagon) fills more
+// than three quarters of it; what opening leaves of real textures (carpet, wood, cloth in
+// ../shared/realdata) fills 0.36-0.85, the large pieces of it under 0.72.
+constexpr float kOpenedMinFill = 0.72f;
+}  // namespace
+
+void ColorStage::openTextured(FrameStats& stats) {
+  // Step 3e: a textured region is dropped (step 3b) because its outline is ragged. Ground
+  // of nearly a class's colour (sand under a warm white balance, grass under a cool one)
+  // gives that class's label to scattered pixels, and a brick lying there merges with
+  // them. The brick is solid and the specks are not: within the region's box, a pixel of
+  // the region stays if some 3x3 square of the region holds it (an opening: erosion, then
+  // dilation within the region). Isolated specks and lines one or two pixels thin vanish,
+  // a brick loses nothing but such fringes. The regions left are labelled apart from the
+  // first pass and described as in step 3, and must fill kOpenedMinFill of their rectangle
+  // (grass blades vanish; what is left of other textures is mostly a loose blob).
+  // Both are separable, 3 in a row then 3 in a column, in byte loops the compiler turns
+  // into vector code: spread_ holds the row step, eroded_ the erosion.
+  for (const Textured& t : textured_) {
+    const auto label = static_cast<std::uint8_t>(t.classId + 1);
+    const int x0 = t.bbox[0], y0 = t.bbox[1], y1 = t.bbox[3];
+    const int n = t.bbox[2] - x0 + 1;
+    // The region's own pixels (its runs) are 1, the small regions of its class in its box
+    // (specks too) 2; other regions in the box are left alone.
+    for (int y = y0; y <= y1; ++y) {
+      std::uint8_t* r = member_.row(y) + x0;
+      std::memset(r, 0, static_cast<std::size_t>(n));
+      const Span<const ComponentLabeler::Run> runs = labeler_.rowRuns(y);
+      const Span<const std::int32_t> ids = labeler_.rowRunIds(y);
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const int tag = ids[k] == t.componentId ? 1 : (ids[k] < 0 && runs[k].cls == label ? 2 : 0);
+        if (tag != 0)
+          std::memset(r + (runs[k].x0 - x0), tag, static_cast<std::size_t>(runs[k].x1 - runs[k].x0 + 1));
+      }
+    }
+    // Erosion along the row: the pixel and both neighbours in the region (inside the box).
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t* m = member_.row(y) + x0;
+      std::uint8_t* h = spread_.row(y) + x0;
+      h[0] = 0;
+      h[n - 1] = 0;
+      for (int i = 1; i < n - 1; ++i) h[i] = static_cast<std::uint8_t>((m[i - 1] == 1) & (m[i] == 1) & (m[i + 1] == 1));
+    }
+    // ... and along the column (the box's first and last rows erode away).
+    for (int y = y0; y <= y1; ++y) {
+      std::uint8_t* e = eroded_.row(y) + x0;
+      if (y == y0 || y == y1) {
+        std::memset(e, 0, static_cast<std::size_t>(n));
+        continue;
+      }
+      const std::uint8_t* a = spread_.row(y - 1) + x0;
+      const std::uint8_t* h = spread_.row(y) + x0;
+      const std::uint8_t* b = spread_.row(y + 1) + x0;
+      for (int i = 0; i < n; ++i) e[i] = static_cast<std::uint8_t>(a[i] & h[i] & b[i]);
+    }
+    // Dilation along the row ...
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t* e = eroded_.row(y) + x0;
+      std::uint8_t* h = spread_.row(y) + x0;
+      h[0] = static_cast<std::uint8_t>(e[0] | (n > 1 ? e[1] : 0));
+      h[n - 1] = static_cast<std::uint8_t>(e[n - 1] | (n > 1 ? e[n - 2] : 0));
+      for (int i = 1; i < n - 1; ++i) h[i] = static_cast<std::uint8_t>(e[i - 1] | e[i] | e[i + 1]);
+    }
+    // ... and along the column, kept to the region's pixels; the region's other pixels and
+    // the small regions around, its specks, leave the class map (the depth stage's colour
+    // tests then see the pixels the candidates are made of; the first pass's regions have
+    // all been described by now).
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t* a = spread_.row(y > y0 ? y - 1 : y) + x0;
+      const std::uint8_t* h = spread_.row(y) + x0;
+      const std::uint8_t* b = spread_.row(y < y1 ? y + 1 : y) + x0;
+      const std::uint8_t* m = member_.row(y) + x0;
+      std::uint8_t* o = opened_.row(y) + x0;
+      std::uint8_t* map = classMap_.row(y) + x0;
+      for (int i = 0; i < n; ++i) {
+        const auto keep = static_cast<std::uint8_t>((m[i] == 1) & ((a[i] | h[i] | b[i]) != 0));
+        o[i] = static_cast<std::uint8_t>(o[i] | (keep * label));
+        map[i] = (m[i] != 0) & (keep == 0) ? std::uint8_t{0} : map[i];
+      }
+    }
+  }
+  stats.add(Counter::OpenedRegions, static_cast<std::uint32_t>(textured_.size()));
+  int rowFirst = height_, rowLast = -1;
+  for (const Textured& t : textured_) {
+    rowFirst = std::min(rowFirst, t.bbox[1]);
+    rowLast = std::max(rowLast, t.bbox[3]);
+  }
+  const ComponentLabeler::Counts counts =
+      openedLabeler_.label(opened_.view().asConst(), params_.minAreaPx, rowFirst, rowLast);
+  stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));
+  openedIdBase_ = static_cast<int>(labeler_.components().size());
+  for (const ComponentStats& c : openedLabeler_.components()) {
+    Candidate* cand = filtered_.emplace();
+    if (cand == nullptr) break;
+    if (!describe(c, opened_.view().asConst(), *cand, stats, nullptr) ||
+        static_cast<float>(cand->areaPx) < kOpenedMinFill * cand->rect.lengthPx * cand->rect.widthPx) {
+      filtered_.popBack();
+      continue;
+    }
+    cand->opened = true;
+    cand->componentId = openedIdBase_ + c.id;
+  }
+  // opened_ is cleared for the next frame.
+  for (const Textured& t : textured_) {
+    for (int y = t.bbox[1]; y <= t.bbox[3]; ++y)
+      std::memset(opened_.row(y) + t.bbox[0], 0, static_cast<std::size_t>(t.bbox[2] - t.bbox[0] + 1));
+  }
 }
 
 namespace {
@@ -185,6 +307,9 @@ int ColorStage::coveredPixels(const Candidate& c) {
   if (active_.empty()) return 0;
   std::uint8_t* cover = rowCover_.data();
   int covered = 0;
+  // A region of step 3e has its runs in the second labeller, under its own id there.
+  const ComponentLabeler& lab = c.opened ? openedLabeler_ : labeler_;
+  const int id = c.opened ? c.componentId - openedIdBase_ : c.componentId;
   for (int y = c.bbox[1]; y <= c.bbox[3]; ++y) {
     bool any = false;
     for (const std::int32_t i : active_) {
@@ -202,10 +327,10 @@ int ColorStage::coveredPixels(const Candidate& c) {
       std::memset(cover + lo, 1, static_cast<std::size_t>(hi - lo + 1));
     }
     if (!any) continue;
-    const Span<const ComponentLabeler::Run> runs = labeler_.rowRuns(y);
-    const Span<const std::int32_t> ids = labeler_.rowRunIds(y);
+    const Span<const ComponentLabeler::Run> runs = lab.rowRuns(y);
+    const Span<const std::int32_t> ids = lab.rowRunIds(y);
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      if (ids[r] != c.componentId) continue;
+      if (ids[r] != id) continue;
       for (int x = runs[r].x0; x <= runs[r].x1; ++x) covered += cover[x];
     }
   }
@@ -238,11 +363,25 @@ Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats)
   stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));
 
   // Step 3: contour, polygon and rectangle of each region (filtered_ has room for every id).
+  textured_.clear();
   for (const ComponentStats& c : labeler_.components()) {
     Candidate* cand = filtered_.emplace();
     if (cand == nullptr) break;
-    if (!describe(c, *cand, stats)) filtered_.popBack();
+    bool textured = false;
+    if (describe(c, classMap_.view().asConst(), *cand, stats, &textured)) continue;
+    filtered_.popBack();
+    if (textured) {
+      Textured* t = textured_.emplace();
+      if (t == nullptr) {
+        stats.add(Counter::UnopenedRegions);
+        continue;
+      }
+      t->classId = c.classId;
+      t->componentId = c.id;
+      for (int k = 0; k < 4; ++k) t->bbox[k] = c.bbox[k];
+    }
   }
+  if (!textured_.empty()) openTextured(stats);
   stats.add(Counter::Candidates, static_cast<std::uint32_t>(filtered_.size()));
 
   // Step 4: region voting, largest first; ties by component id keep the order total, so the

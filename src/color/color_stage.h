@@ -29,6 +29,7 @@ struct Candidate {
   float momentAngleRad = 0;    ///< major axis from second moments, (-pi/2, pi/2]
   int roi[4] = {0, 0, 0, 0};   ///< bbox grown by max(roiMarginPx, roiEnlarge x side) a side, clipped
   int polygonVertices = 0;     ///< vertices of the Douglas-Peucker polygon of the outer contour
+  bool opened = false;         ///< found in a textured region once its specks were removed (step 3e)
 };
 
 /// The colour stage. configure() sizes all memory; process() then never allocates.
@@ -40,6 +41,10 @@ struct Candidate {
 ///     32-bit component map is painted only when componentMap() is called (debug, tests);
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
+///  3e. a textured region may be a brick merged with specks of its class on the ground
+///     (sand read as orange, grass as green, under another white balance): its class's
+///     pixels in its box are opened (3x3 erosion, then dilation within the class) and the
+///     solid regions left are described as in step 3; their specks leave the class map;
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
 ///     pixels are covered by candidates of the SAME class kept before it, where a kept
 ///     candidate covers its minimum-area rectangle grown by one pixel. This is the thesis
@@ -71,7 +76,8 @@ public:
   ImageView<const std::uint8_t> classMap() const { return classMap_.view(); }
   /// Last frame: component id per pixel (Candidate::componentId), -1 for none, a small
   /// region, or one beyond capacities.maxComponents. Painted on the first call after
-  /// process() (ComponentLabeler::componentMap), not by process() itself.
+  /// process() (ComponentLabeler::componentMap), not by process() itself. Regions found
+  /// in step 3e (Candidate::opened) have ids past components().size() and are not in it.
   ImageView<const std::int32_t> componentMap() const { return labeler_.componentMap(); }
   /// Statistics of the last frame's components (by component id).
   Span<const ComponentStats> components() const { return labeler_.components(); }
@@ -89,7 +95,11 @@ private:
     float xs[4] = {}, ys[4] = {};  ///< the grown rectangle's corners
   };
 
-  bool describe(const ComponentStats& c, Candidate& out, FrameStats& stats);
+  /// Steps 3a-3d on region c of `map`; *textured (if given) tells a region dropped as texture.
+  bool describe(const ComponentStats& c, const ImageView<const std::uint8_t>& map, Candidate& out, FrameStats& stats,
+                bool* textured);
+  /// Step 3e over the textured regions of this frame (textured_).
+  void openTextured(FrameStats& stats);
   int coveredPixels(const Candidate& c);
   /// True for a candidate covering a quarter of the frame or touching three borders: it
   /// may be ground merged with bricks, and casts no votes.
@@ -101,6 +111,19 @@ private:
   ClassTable table_;
   Image<std::uint8_t> classMap_;
   ComponentLabeler labeler_;
+  /// Step 3e: the textured regions (class, box), their opened pixels and their components.
+  struct Textured {
+    int classId = -1;
+    int componentId = -1;
+    int bbox[4] = {0, 0, 0, 0};
+  };
+  FixedVector<Textured> textured_;
+  Image<std::uint8_t> eroded_;   ///< written and read inside the boxes only
+  Image<std::uint8_t> spread_;   ///< the row step of the erosion and dilation, likewise
+  Image<std::uint8_t> member_;   ///< 1 on the pixels of the region being opened, likewise
+  Image<std::uint8_t> opened_;   ///< zero outside the boxes of the frame being processed
+  ComponentLabeler openedLabeler_;
+  int openedIdBase_ = 0;         ///< componentId of the first region found in step 3e
   FixedVector<PointI> contour_;
   FixedVector<std::uint8_t> keep_;
   FixedVector<std::int32_t> stack_;

@@ -142,7 +142,8 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
   return n;
 }
 
-ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint8_t>& classMap, int minAreaPx) {
+ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint8_t>& classMap, int minAreaPx,
+                                                 int rowFirst, int rowLast) {
   Counts counts;
   statCount_ = 0;
   if (!runs_) return counts;
@@ -158,10 +159,13 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   // Pass 1: runs of equal non-zero labels, row by row, each united with the runs of the row
   // above that touch it 8-connectedly (column ranges within one pixel) and share its class.
   std::int32_t n = 0;
+  const int first = rowFirst < 0 ? 0 : rowFirst;
+  const int last = rowLast < 0 || rowLast >= height_ ? height_ - 1 : rowLast;
   for (int y = 0; y < height_; ++y) {
     rowStart_[y] = n;
+    if (y < first || y > last) continue;  // an empty row: nothing to merge either
     n = extractRuns(classMap.row(y), n);
-    if (y == 0) continue;
+    if (y == first) continue;
     // Merge with the previous row: both run lists are sorted by column.
     std::int32_t p = rowStart_[y - 1];
     const std::int32_t pEnd = rowStart_[y];

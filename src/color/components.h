@@ -59,7 +59,10 @@ public:
   /// Labels `classMap` (configured size, else nothing happens and Counts are zero). Regions
   /// of fewer than minAreaPx pixels and regions beyond maxComponents (in raster order) get
   /// no id. Deterministic: ids follow the raster order of each region's first pixel.
-  Counts label(const ImageView<const std::uint8_t>& classMap, int minAreaPx);
+  /// Only rows rowFirst..rowLast (clipped to the image; rowLast < 0: to the last row) are
+  /// read: the others count as empty (no runs), which saves their scan when the caller knows
+  /// they hold no label.
+  Counts label(const ImageView<const std::uint8_t>& classMap, int minAreaPx, int rowFirst = 0, int rowLast = -1);
 
   /// Regions with an id, by id. Valid until the next label().
   Span<const ComponentStats> components() const { return Span<const ComponentStats>(stats_.get(), statCount_); }

@@ -10,6 +10,8 @@ const char* counterName(Counter c) {
     case Counter::DroppedComponents: return "dropped_components";
     case Counter::SmallRegions: return "small_regions";
     case Counter::TexturedRegions: return "textured_regions";
+    case Counter::OpenedRegions: return "opened_regions";
+    case Counter::UnopenedRegions: return "unopened_regions";
     case Counter::TruncatedContours: return "truncated_contours";
     case Counter::Candidates: return "candidates";
     case Counter::VotedOut: return "voted_out";

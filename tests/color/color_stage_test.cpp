@@ -159,20 +159,37 @@ TEST(ColorStage, OneByOneImage) {
 }
 
 TEST(ColorStage, GrassTextureIsDropped) {
-  // A green comb (grass blades on a strip) next to a clean blue brick.
+  // A green comb (grass blades 2 px wide on a 2 px spine) next to a clean blue brick: the
+  // comb is texture, and nothing of it is solid enough to outlast step 3e's opening.
   Image<Rgb8> img(120, 60);
   test::fill(img, kGrey);
   for (int y = 0; y < 40; ++y)
     for (int x = 0; x < 60; ++x)
-      if (y >= 32 || (x % 5 < 2 && y >= 4 + (x * 7) % 11)) img.at(x, y) = kGreen;
+      if (y >= 38 || (x % 5 < 2 && y >= 4 + (x * 7) % 11)) img.at(x, y) = kGreen;
   test::paintRotatedRect(img, 90, 30, 40, 14, 0.2, kBlue);
   ColorStage stage;
   ASSERT_TRUE(stage.configure(Config::defaults(), 120, 60).isOk());
   FrameStats s;
-  const Span<const Candidate> c = runOnce(stage, img, s);
+  Span<const Candidate> c = runOnce(stage, img, s);
   EXPECT_EQ(s.get(Counter::TexturedRegions), 1u);
+  EXPECT_EQ(s.get(Counter::OpenedRegions), 1u);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].classId, 2);
+  EXPECT_FALSE(c[0].opened);
+  // On a solid strip 8 px wide, the blades are still texture, and the strip, a bar of the
+  // class like a far brick's image, is what step 3e finds in it.
+  for (int y = 32; y < 38; ++y)
+    for (int x = 0; x < 60; ++x) img.at(x, y) = kGreen;
+  FrameStats s2;
+  c = runOnce(stage, img, s2);
+  EXPECT_EQ(s2.get(Counter::TexturedRegions), 1u);
+  ASSERT_EQ(c.size(), 2u);
+  const Candidate& strip = c[0].classId == 1 ? c[0] : c[1];
+  EXPECT_EQ(strip.classId, 1);
+  EXPECT_TRUE(strip.opened);
+  EXPECT_EQ(strip.bbox[1], 32);  // the blades' roots are gone with them
+  EXPECT_EQ(strip.bbox[3], 39);
+  EXPECT_EQ(strip.areaPx, 60 * 8);
 }
 
 // Two long bricks touching, shifted along each other, 2.5 m away, make one large region of
@@ -207,17 +224,71 @@ TEST(ColorStage, ARaggedRegionThatFillsItsRectangleIsNotTexture) {
   }
   EXPECT_EQ(kept[0], 1);
   EXPECT_EQ(kept[1], 0);
-  // Grass: blades 2 px wide every 5 px rising from a strip.
+  // Grass: blades 2 px wide every 5 px rising from a 2 px root line.
   Image<Rgb8> grass(640, 360);
   test::fill(grass, kGrey);
   for (int y = 0; y < 100; ++y)
     for (int x = 20; x < 220; ++x)
-      if (y >= 90 || (x % 5 < 2 && y >= 50 + (x * 7) % 31)) grass.at(x, y) = kGreen;
+      if (y >= 98 || (x % 5 < 2 && y >= 50 + (x * 7) % 31)) grass.at(x, y) = kGreen;
   ColorStage stage;
   ASSERT_TRUE(stage.configure(Config::defaults(), 640, 360).isOk());
   FrameStats s;
   EXPECT_TRUE(runOnce(stage, grass, s).empty());
   EXPECT_EQ(s.get(Counter::TexturedRegions), 1u);
+}
+
+// Step 3e: sand under a warm white balance gives one pixel in three the orange label. An
+// orange brick lying there merges with those specks into one region whose outline is
+// ragged and which fills little of its rectangle: texture (step 3b). Opened, the specks
+// vanish and the brick comes out alone, its rectangle within a pixel or so of the painted
+// one; the specks also leave the class map around it (those 2-10 px from the brick are
+// part of its region), the brick's pixels stay. (The synthetic `medium`, `hard` and `magnets` sets with red x 1.08
+// and blue x 0.92 gave back 4, 3 and 4 bricks with this step.)
+TEST(ColorStage, ABrickMergedWithSpecksOfItsColourIsFoundByOpening) {
+  Image<Rgb8> img(320, 200);
+  test::fill(img, kGrey);
+  std::uint32_t lcg = 777;
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 320; ++x) {
+      lcg = lcg * 1664525u + 1013904223u;
+      if ((lcg >> 24) < 85) img.at(x, y) = kOrange;  // a third of the ground
+    }
+  const double cx = 160, cy = 100, len = 150, wid = 30, angle = 0.3;
+  test::paintRotatedRect(img, cx, cy, len, wid, angle, kOrange);
+  ColorStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), 320, 200).isOk());
+  FrameStats s;
+  const Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_GE(s.get(Counter::TexturedRegions), 1u);
+  EXPECT_EQ(s.get(Counter::OpenedRegions), s.get(Counter::TexturedRegions));
+  int bricks = 0;
+  for (const Candidate& q : c) {
+    if (q.classId != 3 || q.areaPx < 2000) continue;
+    ++bricks;
+    EXPECT_TRUE(q.opened);
+    EXPECT_NEAR(q.rect.cx, cx, 1.0);
+    EXPECT_NEAR(q.rect.cy, cy, 1.0);
+    // Specks touching the brick's edge can fill a 3x3 square with it: a pixel a side more.
+    EXPECT_NEAR(q.rect.lengthPx, len, 3.0);
+    EXPECT_NEAR(q.rect.widthPx, wid, 3.0);
+  }
+  EXPECT_EQ(bricks, 1);
+  // The class map keeps the brick and loses the specks around it.
+  const double ca = std::cos(angle), sa = std::sin(angle);
+  int brickPx = 0, brickKept = 0, ringPx = 0, ringSpecks = 0;
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 320; ++x) {
+      const double u = std::fabs((x - cx) * ca + (y - cy) * sa), v = std::fabs(-(x - cx) * sa + (y - cy) * ca);
+      const bool inBrick = u < 0.5 * len - 1 && v < 0.5 * wid - 1;
+      const bool ring = (u > 0.5 * len + 2 || v > 0.5 * wid + 2) && u < 0.5 * len + 10 && v < 0.5 * wid + 10;
+      const bool orange = stage.classMap().at(x, y) == 4;
+      brickPx += inBrick ? 1 : 0;
+      brickKept += inBrick && orange ? 1 : 0;
+      ringPx += ring ? 1 : 0;
+      ringSpecks += ring && orange ? 1 : 0;
+    }
+  EXPECT_EQ(brickKept, brickPx);
+  EXPECT_LT(ringSpecks * 20, ringPx);  // from a third of the ring to under 5 %
 }
 
 TEST(ColorStage, SameClassFragmentIsVotedOut) {

@@ -157,6 +157,36 @@ TEST(Components, MatchFloodFillOnRandomMasks) {
   }
 }
 
+// A row window reads only its rows: the same as labelling the map with every other row
+// cleared (colour step 3e labels only the rows of its textured regions' boxes).
+TEST(Components, ARowWindowIsTheMapWithTheOtherRowsEmpty) {
+  std::uint64_t seed = 40;
+  const int windows[4][2] = {{0, 0}, {3, 11}, {7, -1}, {-5, 200}};
+  for (const auto& window : windows) {
+    Grid g = randomGrid(41, 19, 2, 60, true, seed++);
+    Grid cleared(g.w, g.h);
+    const int first = std::max(0, window[0]), last = window[1] < 0 ? g.h - 1 : std::min(g.h - 1, window[1]);
+    for (int y = 0; y < g.h; ++y)
+      for (int x = 0; x < g.w; ++x)
+        cleared.img.at(x, y) = y < first || y > last ? std::uint8_t{0} : g.img.at(x, y);
+    ComponentLabeler a, b;
+    ASSERT_TRUE(a.configure(g.w, g.h, g.w * g.h).isOk());
+    ASSERT_TRUE(b.configure(g.w, g.h, g.w * g.h).isOk());
+    const ComponentLabeler::Counts ca = a.label(g.img.view().asConst(), 3, window[0], window[1]);
+    const ComponentLabeler::Counts cb = b.label(cleared.img.view().asConst(), 3);
+    EXPECT_EQ(ca.found, cb.found);
+    EXPECT_EQ(ca.small, cb.small);
+    ASSERT_EQ(a.components().size(), b.components().size());
+    EXPECT_GT(b.components().size(), 0u);
+    for (std::size_t i = 0; i < a.components().size(); ++i) {
+      EXPECT_EQ(a.components()[i].areaPx, b.components()[i].areaPx);
+      EXPECT_EQ(a.components()[i].sumXY, b.components()[i].sumXY);
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(a.components()[i].bbox[k], b.components()[i].bbox[k]);
+    }
+    for (int y = 0; y < g.h; ++y) EXPECT_EQ(a.rowRuns(y).size(), b.rowRuns(y).size()) << "row " << y;
+  }
+}
+
 TEST(Components, FullFrameBlobAndEdgeCases) {
   Grid full(64, 48);
   std::fill(full.cls.begin(), full.cls.end(), 2);

@@ -35,7 +35,7 @@ TEST(ColorRealData, CandidatesAreWellFormedOnEveryFrame) {
   ColorStage stage;
   ASSERT_TRUE(stage.configure(cfg, 640, 480).isOk());
   Image<Rgb8> img(640, 480);
-  int frames = 0, redInMug = 0;
+  int frames = 0, redInMug = 0, opened = 0;
   for (const Recording& r : kRecordings) {
     for (int i = 0; i < r.frames; ++i) {
       char name[32];
@@ -64,9 +64,20 @@ TEST(ColorRealData, CandidatesAreWellFormedOnEveryFrame) {
         EXPECT_GE(q.rect.lengthPx, q.rect.widthPx);
         EXPECT_LE(q.rect.lengthPx * q.rect.widthPx, 1.01f * static_cast<float>((q.bbox[2] - q.bbox[0] + 1) * (q.bbox[3] - q.bbox[1] + 1)) + 2);
         EXPECT_GE(q.rect.lengthPx * q.rect.widthPx + 1, static_cast<float>(q.areaPx));
-        EXPECT_EQ(stage.classMap().at(stage.components()[static_cast<std::size_t>(q.componentId)].startX,
-                                      stage.components()[static_cast<std::size_t>(q.componentId)].startY),
-                  q.classId + 1);
+        if (q.opened) {
+          // Found in a textured region (step 3e): its pixels stay in the class map.
+          EXPECT_GE(q.componentId, static_cast<int>(stage.components().size()));
+          int inMap = 0;
+          for (int y = q.bbox[1]; y <= q.bbox[3]; ++y)
+            for (int x = q.bbox[0]; x <= q.bbox[2]; ++x) inMap += stage.classMap().at(x, y) == q.classId + 1 ? 1 : 0;
+          EXPECT_GE(inMap, q.areaPx);
+          EXPECT_GE(static_cast<float>(q.areaPx), 0.72f * q.rect.lengthPx * q.rect.widthPx);
+          ++opened;
+        } else {
+          EXPECT_EQ(stage.classMap().at(stage.components()[static_cast<std::size_t>(q.componentId)].startX,
+                                        stage.components()[static_cast<std::size_t>(q.componentId)].startY),
+                    q.classId + 1);
+        }
         if (k > 0) {
           EXPECT_GE(c[k - 1].areaPx, q.areaPx);
         }
@@ -76,6 +87,7 @@ TEST(ColorRealData, CandidatesAreWellFormedOnEveryFrame) {
     }
   }
   EXPECT_EQ(frames, 20);
+  std::printf("[ real colour ] %d candidates found in textured regions (step 3e)\n", opened);
   // pcl_tabletop_mug paints pure red wherever it has no depth (realdata README): a large
   // red region must come out.
   EXPECT_GT(redInMug, 1000);
