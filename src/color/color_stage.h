@@ -42,9 +42,10 @@ struct Candidate {
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
 ///     (grass), dropped; minimum-area rectangle from the convex hull (rotating calipers);
 ///  3e. a textured region may be a brick merged with specks of its class on the ground
-///     (sand read as orange, grass as green, under another white balance): its class's
-///     pixels in its box are opened (3x3 erosion, then dilation within the class) and the
-///     solid regions left are described as in step 3; their specks leave the class map;
+///     (sand read as orange, grass as green, under another white balance): its pixels are
+///     opened (3x3 erosion, then dilation within it), the solid regions left are described
+///     as in step 3 and kept if they fill 0.72 of their rectangle; its specks (and the small
+///     regions of its class in its box) leave the class map;
 ///  4. region voting, largest first: a candidate is kept only if at most voteMaxOverlap of its
 ///     pixels are covered by candidates of the SAME class kept before it, where a kept
 ///     candidate covers its minimum-area rectangle grown by one pixel. This is the thesis
@@ -69,7 +70,8 @@ public:
   /// filters and voting, largest first (ties: lower componentId). The span stays valid until
   /// the next call. No heap. A colour image of another size (or an odd-width YUYV one)
   /// gives no candidates and empty maps. Counters: ColorComponents, DroppedComponents,
-  /// SmallRegions, TexturedRegions, TruncatedContours, Candidates, VotedOut, DroppedRegions.
+  /// SmallRegions, TexturedRegions, OpenedRegions, UnopenedRegions, TruncatedContours,
+  /// Candidates, VotedOut, DroppedRegions.
   Span<const Candidate> process(const Frame& frame, FrameStats& stats);
 
   /// Last frame: class index + 1 per pixel, 0 for none.
@@ -120,7 +122,7 @@ private:
   FixedVector<Textured> textured_;
   Image<std::uint8_t> eroded_;   ///< written and read inside the boxes only
   Image<std::uint8_t> spread_;   ///< the row step of the erosion and dilation, likewise
-  Image<std::uint8_t> member_;   ///< 1 on the pixels of the region being opened, likewise
+  Image<std::uint8_t> member_;   ///< 1: the region being opened, 2: small regions of its class; likewise
   Image<std::uint8_t> opened_;   ///< zero outside the boxes of the frame being processed
   ComponentLabeler openedLabeler_;
   int openedIdBase_ = 0;         ///< componentId of the first region found in step 3e
