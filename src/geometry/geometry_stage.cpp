@@ -1207,10 +1207,25 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
 
   // Step 10d: the surface must be parallel to the ground (the top face is; a tilted board
   // of the right colour is not). Noise over half the width limits how well the tilt is
-  // known, so that uncertainty widens the limit.
+  // known, so that uncertainty widens the limit. The plane is fitted to the points near the
+  // top's height, as the outline is (step 10c): a brick stacked on one of its colour is one
+  // cluster with the upper side face of the brick below, in the first level's band, and
+  // seen from the side those points, a vertical strip, outnumbered the top's and turned
+  // the fit by 57-84 degrees.
   {
     ScatterSum sum;
-    for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
+    std::size_t nearTop = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Point3f& p = points_[order_[k]];
+      if (heights_[order_[k]] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(p.z)) {
+        sum.add(p);
+        ++nearTop;
+      }
+    }
+    if (nearTop < static_cast<std::size_t>(params_.minClusterPoints)) {
+      sum = ScatterSum{};
+      for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
+    }
     Plane top;
     // Only where the noise is small against the face: otherwise the anisotropic noise
     // along the rays tilts the fitted normal itself, and the test would only cost recall.

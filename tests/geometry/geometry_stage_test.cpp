@@ -986,6 +986,41 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
   std::printf("[ class ground ] %d bricks: %d within 6 cm (%d with no colour fit)\n", placed, near, nearWithoutColour);
 }
 
+// A brick stacked on one of its colour, seen from the side: the upper part of the lower
+// brick's side face lies in the first level's band and joins the top's cluster. Its median
+// is still the second level's, but a plane through all its points leaned towards that
+// vertical strip (57-84 degrees in the synthetic `medium` set: three such tops taken as
+// tilted). The tilt is fitted to the points near the top's height only (step 10d): all 6
+// upper tops found here, against 2 (4 taken as tilted) with every point in the fit.
+TEST(GeometryStage, ABrickStackedOnOneOfItsColourIsNotTakenAsTilted) {
+  int found = 0, placed = 0, tilted = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox lower, upper;
+    lower.classId = upper.classId = k % 2 == 0 ? 1 : 0;
+    lower.lengthM = upper.lengthM = lower.classId == 1 ? 0.6f : 0.3f;
+    lower.yawRad = upper.yawRad = -0.7f + 0.3f * static_cast<float>(k);
+    upper.baseM = 0.2f;
+    // Nearly nadir, the stack near the image's side: its side faces are in view.
+    lower.a = k % 3 == 0 ? -0.8f : 0.8f;
+    SynthScene scene = sceneWithBrick(2.3f + 0.05f * static_cast<float>(k), 1.45f, lower);
+    upper.a = scene.boxes[0].a;
+    upper.b = scene.boxes[0].b;
+    scene.boxes.push_back(upper);
+    scene.seed = static_cast<std::uint64_t>(1300 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    int roi[4];
+    unionRoi(scene, 0, 1, roi);
+    const RoiRun run = runRoi(scene, upper.classId, roi, true, Config::defaults());
+    for (const Detection& d : run.detections) found += distance(d.centerM, scene.topCenter(1)) < 0.05f ? 1 : 0;
+    tilted += static_cast<int>(run.stats.get(Counter::RejectedTilt));
+  }
+  ASSERT_GE(placed, 5);
+  EXPECT_GE(found, placed - 1);
+  EXPECT_EQ(tilted, 0);
+  std::printf("[ stacked on its colour ] %d stacks: %d upper tops found, %d clusters taken as tilted\n", placed, found, tilted);
+}
+
 // A brick on the ground touching one of its colour stacked beside it (on a base of another
 // colour, on the far side): one cluster, because every height from the first level's band
 // up is some level's band, with its median between the levels (none of these 12 tops was
