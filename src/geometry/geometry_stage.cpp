@@ -1148,7 +1148,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       return true;
     // Only where depth still tells a top from its sides: in the silhouette regime a cut
     // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
-    if (allowSplit && haveRect && partsGuess >= 2 && !silhouette) {
+    // Above the first level that regime starts sooner: once the noise band spans a brick's
+    // height it takes in the level below as well (on the ground, only ground lies below),
+    // and the square top of a 0.4 m cube of a brick's colour, two widths wide and within
+    // the noise as long as a green or red brick, was cut into two such bricks at 5.2-5.9 m.
+    const bool bandSpansLevel = level >= 2 && params_.noiseSigmas * sigma > dims.heightM;
+    if (allowSplit && haveRect && partsGuess >= 2 && !silhouette && !bandSpansLevel) {
       // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
       const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
       const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;

@@ -895,6 +895,31 @@ TEST(GeometryStage, AFarLowBoxIsNotABrick) {
   EXPECT_EQ(detections, 0) << "of " << placed << " boxes";
 }
 
+// A 0.4 m cube of a brick's colour 5-6 m away: its top lies at the second level and is two
+// brick widths wide, and within the noise there as long as a green brick (or a red one),
+// so it was cut into two brick-wide strips and one or both passed (`hard`: three false
+// positives; 2 of these 8 views with the cut). At that range a second level's noise band
+// spans a brick's height and takes in the level below: no strips are cut there.
+TEST(GeometryStage, AFarCubeAtTheSecondLevelIsNotCutIntoBricks) {
+  int detections = 0, placed = 0, split = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox cube;
+    cube.lengthM = cube.widthM = cube.heightM = 0.4f;
+    cube.yawRad = 0.1f * static_cast<float>(k % 4);
+    cube.classId = k < 4 ? 1 : 0;
+    SynthScene scene = sceneWithBrick(4.5f + 0.05f * static_cast<float>(k), 0.95f, cube);
+    scene.seed = static_cast<std::uint64_t>(1400 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    detections += static_cast<int>(run.detections.size());
+    split += static_cast<int>(run.stats.get(Counter::SplitClusters));
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_EQ(detections, 0) << "of " << placed << " cubes";
+  std::printf("[ far cube ] %d cubes: %d detections, %d clusters split\n", placed, detections, split);
+}
+
 // A long brick (orange, blue) 4.5-5.5 m away, seen obliquely: the noise band takes in the
 // upper part of its long side face and the outline comes out too wide for a brick (0.37-0.41
 // m for 0.2 in `hard`). Its colour fit holds the class and the band around it does not
