@@ -2,6 +2,7 @@
 // ClassTable: box bit tables, the exact-by-construction cell tables, image labelling.
 #include "color/class_table.h"
 
+#include <algorithm>
 #include <cstring>
 
 // CUBOID_CLASS_TABLE_SCALAR forces the scalar twin (to test it on a SIMD machine).
@@ -139,14 +140,15 @@ inline std::uint8_t lookup(const std::uint32_t* cellBase, const std::uint8_t* bl
 //  1. loadChannels(): the 16 pixels' red, green and blue bytes in three vectors;
 //  2. if the pre-test is on, maybeMask(): one bit per pixel that MAY be labelled. It is the
 //     test "v >= vMin and d >= (v * satK) >> 8" on the pixel's max channel v and range
-//     d = max - min, a value cone around the grey axis. A chunk whose mask is 0 is written
+//     d = max - min, a value cone around the grey axis, and the two limits by hue of
+//     ClassTable::PreTest (yellow-green and pale orange). A chunk whose mask is 0 is written
 //     as 16 zeros; which chunks are tested is only a speed matter (see labelImage);
 //  3. chunkIndices(): each pixel's cell index (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3) in
 //     cell[] and its in-block index (r & 7) << 6 | (g & 7) << 3 | (b & 7) in fine[], the two
 //     numbers labelRgb() forms;
 //  4. lookupChunk(): per pixel what remains is cellBase[cell] + fine, one byte read and one
 //     byte store.
-// The pre-test never rejects a labelled colour: configure() derives vMin and satK from the
+// The pre-test never rejects a labelled colour: configure() derives its numbers from the
 // labelled colours themselves and then runs maybeMask() on every labelled colour, turning
 // the pre-test off if any were rejected. The scalar twin preTestPasses() is the same test.
 constexpr int kChunk = 16;
@@ -198,17 +200,54 @@ inline Channels loadYuyv(const std::uint8_t* in) {
   return Channels{y, _mm_or_si128(u, _mm_slli_epi16(u, 8)), _mm_or_si128(v, _mm_slli_epi16(v, 8))};
 }
 
-// (v * satK) >> 8 per byte: the even bytes and the odd bytes (shifted up 8) each as 16-bit
-// lanes through the unsigned high-half multiply; the products stay below 2^16.
-inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+// The pre-test's numbers as vectors, formed once per image (broadcasts cost several
+// instructions each). A factor k is held twice: k << 8 for the even bytes, k for the odd.
+struct PreTestConsts {
+  __m128i vMin;
+  __m128i satK[2], greenK[2], redHueK[2], redSatK[2];
+};
+inline PreTestConsts preTestConsts(const ClassTable::PreTest& t) {
+  const auto factor = [](std::uint8_t k, __m128i out[2]) {
+    out[0] = _mm_set1_epi16(static_cast<short>(k << 8));
+    out[1] = _mm_set1_epi16(static_cast<short>(k));
+  };
+  PreTestConsts c;
+  c.vMin = bytes(t.vMin);
+  factor(t.satK, c.satK);
+  factor(t.greenK, c.greenK);
+  factor(t.redHueK, c.redHueK);
+  factor(t.redSatK, c.redSatK);
+  return c;
+}
+
+// (x * k) >> 8 per byte, from x's even bytes and odd bytes (each in 16-bit lanes, the odd
+// ones shifted up 8) through the unsigned high-half multiply; the products stay below 2^16.
+inline __m128i mulShr8(__m128i evens, __m128i odds, const __m128i k[2]) {
+  return _mm_or_si128(_mm_mulhi_epu16(evens, k[0]), _mm_slli_epi16(_mm_mulhi_epu16(odds, k[1]), 8));
+}
+
+// ClassTable::preTestPasses on 16 pixels. Unsigned "a < b" is "b -sat a != 0"; a byte of
+// `fail` is non-zero where some part of the test fails.
+inline std::uint32_t maybeMask(const Channels& p, const PreTestConsts& c) {
+  const __m128i zero = _mm_setzero_si128(), lowBytes = _mm_set1_epi16(0x00FF);
   const __m128i v = _mm_max_epu8(_mm_max_epu8(p.r, p.g), p.b);
   const __m128i d = _mm_sub_epi8(v, _mm_min_epu8(_mm_min_epu8(p.r, p.g), p.b));
-  const __m128i evens = _mm_mulhi_epu16(_mm_and_si128(v, _mm_set1_epi16(0x00FF)), _mm_set1_epi16(static_cast<short>(t.satK << 8)));
-  const __m128i odds = _mm_mulhi_epu16(_mm_andnot_si128(_mm_set1_epi16(0x00FF), v), _mm_set1_epi16(static_cast<short>(t.satK)));
-  const __m128i need = _mm_or_si128(evens, _mm_slli_epi16(odds, 8));
-  // Unsigned "a < b" is "b -sat a != 0"; a pixel may be labelled when neither fails.
-  const __m128i fail = _mm_or_si128(_mm_subs_epu8(bytes(t.vMin), v), _mm_subs_epu8(need, d));
-  return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(fail, _mm_setzero_si128())));
+  const __m128i vEven = _mm_and_si128(v, lowBytes), vOdd = _mm_andnot_si128(lowBytes, v);
+  const __m128i dEven = _mm_and_si128(d, lowBytes), dOdd = _mm_andnot_si128(lowBytes, d);
+  __m128i fail = _mm_or_si128(_mm_subs_epu8(c.vMin, v), _mm_subs_epu8(mulShr8(vEven, vOdd, c.satK), d));
+  // Most grey, dark and pale chunks fail the cone alone; the limits by hue are not needed then.
+  if (_mm_movemask_epi8(_mm_cmpeq_epi8(fail, zero)) == 0) return 0;
+  // Green maximum: (r -sat b) + (d * greenK) >> 8, saturated, over d.
+  const __m128i isG = _mm_cmpeq_epi8(p.g, v);
+  const __m128i greenSum = _mm_adds_epu8(_mm_subs_epu8(p.r, p.b), mulShr8(dEven, dOdd, c.greenK));
+  fail = _mm_or_si128(fail, _mm_and_si128(isG, _mm_subs_epu8(greenSum, d)));
+  // Red maximum (and not green): g -sat b over (d * redHueK) >> 8 and d under (v * redSatK) >> 8.
+  const __m128i isR = _mm_andnot_si128(isG, _mm_cmpeq_epi8(p.r, v));
+  const __m128i hueOk =
+      _mm_cmpeq_epi8(_mm_subs_epu8(_mm_subs_epu8(p.g, p.b), mulShr8(dEven, dOdd, c.redHueK)), zero);
+  const __m128i satOk = _mm_cmpeq_epi8(_mm_subs_epu8(mulShr8(vEven, vOdd, c.redSatK), d), zero);
+  fail = _mm_or_si128(fail, _mm_andnot_si128(_mm_or_si128(hueOk, satOk), isR));
+  return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(fail, zero)));
 }
 
 // The indices are built byte-wise, low and high byte of each 16-bit index apart, and joined
@@ -248,13 +287,38 @@ inline Channels loadYuyv(const std::uint8_t* in) {
   return p;
 }
 
-inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
-  const uint8x16_t v = vmaxq_u8(vmaxq_u8(p.val[0], p.val[1]), p.val[2]);
-  const uint8x16_t d = vsubq_u8(v, vminq_u8(vminq_u8(p.val[0], p.val[1]), p.val[2]));
-  const uint8x8_t k = vdup_n_u8(t.satK);
-  const uint8x16_t need = vcombine_u8(vshrn_n_u16(vmull_u8(vget_low_u8(v), k), 8),
-                                      vshrn_n_u16(vmull_u8(vget_high_u8(v), k), 8));
-  const uint8x16_t ok = vandq_u8(vcgeq_u8(v, vdupq_n_u8(t.vMin)), vcgeq_u8(d, need));
+// The pre-test's numbers as vectors, formed once per image.
+struct PreTestConsts {
+  uint8x16_t vMin;
+  uint8x8_t satK, greenK, redHueK, redSatK;
+};
+inline PreTestConsts preTestConsts(const ClassTable::PreTest& t) {
+  return PreTestConsts{vdupq_n_u8(t.vMin), vdup_n_u8(t.satK), vdup_n_u8(t.greenK), vdup_n_u8(t.redHueK),
+                       vdup_n_u8(t.redSatK)};
+}
+
+// (x * k) >> 8 per byte: widening multiplies, then the high bytes.
+inline uint8x16_t mulShr8(uint8x16_t x, uint8x8_t k) {
+  return vcombine_u8(vshrn_n_u16(vmull_u8(vget_low_u8(x), k), 8), vshrn_n_u16(vmull_u8(vget_high_u8(x), k), 8));
+}
+
+// ClassTable::preTestPasses on 16 pixels (all-ones lanes where a pixel passes).
+inline std::uint32_t maybeMask(const Channels& p, const PreTestConsts& t) {
+  const uint8x16_t r = p.val[0], g = p.val[1], b = p.val[2];
+  const uint8x16_t v = vmaxq_u8(vmaxq_u8(r, g), b);
+  const uint8x16_t d = vsubq_u8(v, vminq_u8(vminq_u8(r, g), b));
+  uint8x16_t ok = vandq_u8(vcgeq_u8(v, t.vMin), vcgeq_u8(d, mulShr8(v, t.satK)));
+  // Most grey, dark and pale chunks fail the cone alone; the limits by hue are not needed then.
+  if (vget_lane_u64(vreinterpret_u64_u8(vorr_u8(vget_low_u8(ok), vget_high_u8(ok))), 0) == 0) return 0;
+  // Green maximum: (r -sat b) + (d * greenK) >> 8, saturated, over d.
+  const uint8x16_t isG = vceqq_u8(g, v);
+  const uint8x16_t greenSum = vqaddq_u8(vqsubq_u8(r, b), mulShr8(d, t.greenK));
+  ok = vbicq_u8(ok, vandq_u8(isG, vcgtq_u8(greenSum, d)));
+  // Red maximum (and not green): g -sat b over (d * redHueK) >> 8 and d under (v * redSatK) >> 8.
+  const uint8x16_t isR = vbicq_u8(vceqq_u8(r, v), isG);
+  const uint8x16_t redFail =
+      vandq_u8(vcgtq_u8(vqsubq_u8(g, b), mulShr8(d, t.redHueK)), vcltq_u8(d, mulShr8(v, t.redSatK)));
+  ok = vbicq_u8(ok, vandq_u8(isR, redFail));
   // One bit per pixel: lane k keeps bit k % 8 of its half, the halves are summed pairwise.
   static const std::uint8_t kBits[16] = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
   const uint8x16_t bits = vandq_u8(ok, vld1q_u8(kBits));
@@ -301,7 +365,10 @@ inline Channels loadYuyv(const std::uint8_t* in) {
   return p;
 }
 
-inline std::uint32_t maybeMask(const Channels& p, const ClassTable::PreTest& t) {
+using PreTestConsts = ClassTable::PreTest;
+inline PreTestConsts preTestConsts(const ClassTable::PreTest& t) { return t; }
+
+inline std::uint32_t maybeMask(const Channels& p, const PreTestConsts& t) {
   std::uint32_t mask = 0;
   for (int k = 0; k < kChunk; ++k)
     if (ClassTable::preTestPasses(t, p.c[0][k], p.c[1][k], p.c[2][k])) mask |= 1u << k;
@@ -351,15 +418,52 @@ void ClassTable::configurePreTest() {
     while ((v - mn) * 256 < satK * v) --satK;  // satK only decreases, to floor(256 d / v) at most
     return true;
   });
-  preTest_ = PreTest{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK)};
+  // Step 3b: the limits by hue (PreTest). greenK is the largest k that every labelled colour
+  // with g as its maximum passes (the sum only grows with k). For a labelled colour with r
+  // as its maximum (and g below it, so d > 0), redSat is the largest k with (v * k) >> 8 <=
+  // d, and redHue the smallest k with g -sat b <= (d * k) >> 8 (256: none); a threshold
+  // redHueK below redHue puts the colour under the tighter cone, so redSatK may be at most
+  // the least redSat of the colours with redHue > redHueK (a suffix minimum over redHue).
+  // Of those pairs the one with the largest area (256 - redHueK) * (redSatK - satK) of the
+  // (hue, saturation) plane it rejects is kept: a choice of speed only, as every pair is
+  // passed by every labelled colour by construction.
+  PreTest pre{true, static_cast<std::uint8_t>(vMin), static_cast<std::uint8_t>(satK), 255, 0, 0};
+  int leastRedSat[257];
+  for (int& k : leastRedSat) k = 255;
+  forEachLabelled([&](int r, int g, int b) {
+    const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+    const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+    const int d = v - mn;
+    if (g == v) {
+      while (pre.greenK > 0 && !preTestPasses(pre, r, g, b)) --pre.greenK;
+    } else if (r == v) {
+      const int redSat = std::min(255, (256 * d + 255) / v);
+      const int redHue = std::min(256, (256 * (g > b ? g - b : 0) + d - 1) / d);
+      leastRedSat[redHue] = std::min(leastRedSat[redHue], redSat);
+    }
+    return true;
+  });
+  long bestArea = 0;
+  int above = 255;  // the least redSat of the colours with redHue > k
+  for (int k = 255; k >= 0; --k) {
+    above = std::min(above, leastRedSat[k + 1]);
+    const long area = static_cast<long>(256 - k) * (above - satK);
+    if (area >= bestArea && above > satK) {  // >=: of equal areas the lower threshold
+      bestArea = area;
+      pre.redHueK = static_cast<std::uint8_t>(k);
+      pre.redSatK = static_cast<std::uint8_t>(above);
+    }
+  }
+  preTest_ = pre;
   // Step 4: the SIMD test itself (maybeMask, the code labelImage runs) on every labelled
   // colour, 16 at a time; one rejected colour turns the pre-test off.
+  const PreTestConsts consts = preTestConsts(preTest_);
   std::uint8_t chunk[3 * kChunk];
   int n = 0;
   bool ok = true;
   const auto flush = [&]() {
     for (int k = n; k < kChunk; ++k) std::memcpy(chunk + 3 * k, chunk, 3);  // pad with a labelled colour
-    ok = ok && maybeMask(loadChannels(chunk), preTest_) == (1u << kChunk) - 1;
+    ok = ok && maybeMask(loadChannels(chunk), consts) == (1u << kChunk) - 1;
     n = 0;
   };
   forEachLabelled([&](int r, int g, int b) {
@@ -374,7 +478,7 @@ void ClassTable::configurePreTest() {
 }
 
 std::uint32_t ClassTable::preTestMask16(const std::uint8_t* rgb48) const {
-  return maybeMask(loadChannels(rgb48), preTest_);
+  return maybeMask(loadChannels(rgb48), preTestConsts(preTest_));
 }
 
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
@@ -383,12 +487,14 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   const std::uint32_t* const cellBase = cellBase_;
   const std::uint8_t* const blocks = blocks_.data();
   const PreTest pre = preTest_;
+  const PreTestConsts consts = preTestConsts(pre);
   ChunkIndices ix;
   // Which chunks get the pre-test is a speed choice only: a chunk that is not tested, or
   // not rejected, is looked up, which is always exact. The test pays where whole chunks are
-  // unlabelled (grey, dark or pale ground); where it keeps failing (saturated ground such as
-  // grass or sand) it is skipped for the next 1, 2, 4, ... kMaxBackoff chunks after each
-  // failure, and tested on every chunk again after a rejection.
+  // unlabelled (grey, dark or pale ground, and with the limits by hue grass and sand); where
+  // it keeps failing (ground of a brick's hue, or near a brick) it is skipped for the next 1,
+  // 2, 4, ... kMaxBackoff chunks after each failure, and the backoff is halved after each
+  // rejection (a reset to 0 tested too many chunks where rejections are sparse).
   int skip = 0, backoff = 0;
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
@@ -399,8 +505,8 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
       if (pre.enabled) {
         if (skip > 0) {
           --skip;
-        } else if (maybeMask(p, pre) == 0) {
-          backoff = 0;
+        } else if (maybeMask(p, consts) == 0) {
+          backoff >>= 1;
           storeZeros(out + x);
           continue;
         } else {

@@ -26,9 +26,10 @@ namespace cuboid {
 /// is then two dependent loads and no branch, and it is exactly the per-pixel HSV test.
 /// labelImage() forms the two indices of 16 pixels at a time with SIMD (SSE2 on x86-64, NEON
 /// on ARM, a scalar twin elsewhere), so a pixel costs its two table reads, one add and a store.
-/// Before that, a conservative pre-test (PreTest: a value/saturation cone fitted to the
-/// labelled colours at configure and checked there on every one of them) writes 0 for chunks
-/// in which no pixel can be labelled (grey, dark or pale ground), without any table read.
+/// Before that, a conservative pre-test (PreTest: a value/saturation cone and two limits by
+/// hue, fitted to the labelled colours at configure and checked there on every one of them)
+/// writes 0 for chunks in which no pixel can be labelled (grey, dark or pale ground, grass,
+/// sand), without any table read.
 /// labelYuyvImage() does the same over a second two-level table indexed by (Y, U, V), whose
 /// every entry is labelYuv() of its triple (BT.601 yuvToRgb, then the RGB table), so a YUYV
 /// pixel costs about what an RGB one does (no pre-test there; the table adds ~2 MiB). Tests
@@ -68,20 +69,38 @@ public:
   bool labelYuyvImage(const ImageView<const std::uint8_t>& yuyv, const ImageView<std::uint8_t>& labels) const;
 
   /// Conservative pre-test of labelImage(): a colour with max channel v and d = max - min
-  /// can only be labelled if v >= vMin and d >= (v * satK) >> 8. configure() derives the two
-  /// numbers from the labelled colours and checks the SIMD test on every labelled colour;
-  /// `enabled` is false if that check failed (never seen; then every pixel is looked up).
+  /// can only be labelled if v >= vMin and d >= (v * satK) >> 8 (a value/saturation cone),
+  /// and, by the channel that is the maximum (green if g == v, else red if r == v):
+  ///  - green: min(255, (r -sat b) + ((d * greenK) >> 8)) <= d. With r below g the hue lies
+  ///    in 30..60 (yellow-green, e.g. grass) when r -sat b is a large share of d; greenK is
+  ///    the most the labelled colours allow (0: no test);
+  ///  - red: not both (g -sat b) > (d * redHueK) >> 8 and d < (v * redSatK) >> 8: towards
+  ///    orange (g well above b) a second, tighter cone (e.g. sand, a pale orange; redSatK 0:
+  ///    no test).
+  /// configure() derives the numbers from the labelled colours and checks the SIMD test on
+  /// every labelled colour; `enabled` is false if that check failed (never seen; then every
+  /// pixel is looked up).
   struct PreTest {
     bool enabled = false;
     std::uint8_t vMin = 0;
     std::uint8_t satK = 0;
+    std::uint8_t greenK = 0;
+    std::uint8_t redHueK = 0;
+    std::uint8_t redSatK = 0;
   };
   const PreTest& preTest() const { return preTest_; }
   /// Scalar twin of the pre-test (whatever `enabled` says).
   static bool preTestPasses(const PreTest& t, int r, int g, int b) {
     const int v = r > g ? (r > b ? r : b) : (g > b ? g : b);
     const int mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
-    return v >= t.vMin && v - mn >= ((v * t.satK) >> 8);
+    const int d = v - mn;
+    if (v < t.vMin || d < ((v * t.satK) >> 8)) return false;
+    if (g == v) {
+      const int sum = (r > b ? r - b : 0) + ((d * t.greenK) >> 8);
+      return (sum < 255 ? sum : 255) <= d;
+    }
+    if (r == v) return !((g > b ? g - b : 0) > ((d * t.redHueK) >> 8) && d < ((v * t.redSatK) >> 8));
+    return true;
   }
   /// The SIMD pre-test (as labelImage runs it) on 16 RGB pixels: bit k set if pixel k passes.
   std::uint32_t preTestMask16(const std::uint8_t* rgb48) const;

@@ -90,9 +90,17 @@ TEST(ClassTablePreTest, DefaultsRejectGreyDarkAndPaleAndPassBrickColours) {
   EXPECT_FALSE(ClassTable::preTestPasses(pre, 128, 128, 128));
   EXPECT_FALSE(ClassTable::preTestPasses(pre, 20, 10, 10));
   EXPECT_FALSE(ClassTable::preTestPasses(pre, 150, 130, 110));  // pale sand, s = 68
-  EXPECT_TRUE(ClassTable::preTestPasses(pre, 150, 120, 90));     // s = 102: only hue rejects it
   EXPECT_TRUE(ClassTable::preTestPasses(pre, 210, 30, 30));
   EXPECT_TRUE(ClassTable::preTestPasses(pre, 40, 180, 50));
+  // The limits by hue: sand (hue 15, s = 102) is orange's hue below orange's s >= 120, and
+  // grass (hue 45) lies between orange (<= 25) and green (>= 56), however saturated.
+  EXPECT_GT(pre.greenK, 0);
+  EXPECT_GT(pre.redSatK, pre.satK);
+  EXPECT_FALSE(ClassTable::preTestPasses(pre, 150, 120, 90));
+  EXPECT_FALSE(ClassTable::preTestPasses(pre, 120, 180, 30));
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 250, 140, 20));  // orange's swatch colour
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 40, 200, 60));   // green's
+  EXPECT_TRUE(ClassTable::preTestPasses(pre, 230, 40, 40));   // red's
 }
 
 // Labels an image through a view with the given row stride (bytes, >= 3 * width) and checks
