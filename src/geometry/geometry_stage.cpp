@@ -922,14 +922,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // outline is blurred by sigma * |c.a| / c.z; each edge's quantile sits that much out.
     float blur[2] = {0, 0};
     {
-      double cx = 0, cy = 0, cz = 0;
-      for (std::size_t k = begin; k < end; ++k) {
-        const Point3f& p = points_[order_[k]];
-        cx += static_cast<double>(p.x);
-        cy += static_cast<double>(p.y);
-        cz += static_cast<double>(p.z);
-      }
-      const Point3f c{static_cast<float>(cx), static_cast<float>(cy), static_cast<float>(cz)};
+      // The sum of the cluster's points: sumX, sumY, sumZ above (the same sums in the same order).
+      const Point3f c{static_cast<float>(sumX), static_cast<float>(sumY), static_cast<float>(sumZ)};
       for (int axis = 0; axis < 2; ++axis) {
         const float au = axis == 0 ? ux : -uy, av = axis == 0 ? uy : ux;
         const float along = std::fabs(au * dot3(e1_, c) + av * dot3(e2_, c)) / c.z;

@@ -224,6 +224,7 @@ std::size_t SilhouetteFit::silhouette(const DepthRegistration& reg, const BoxOnP
 
 int SilhouetteFit::evaluate(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose, int band,
                             int* inside) {
+  ++evaluations_;
   Point2f corners[8], hull[9];
   *inside = 0;
   spanRows_ = 0;
@@ -534,6 +535,9 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   int bestScore = evaluate(reg, box, best, band, &inside);
   if (inside == 0) return false;
   remember(best, band, bestScore);
+  // Whether the spans of the last evaluate() are those of `best` at `band` (evaluate() is a
+  // function of the pose and band within a fit), so that countSpans() needs no new one.
+  bool spansOfBest = true;
   const float yawPerM = 1.0f / std::max(0.05f, 0.5f * box.lengthM);
   const float ax = std::cos(start.yawRad), ay = std::sin(start.yawRad);
   // Each round tries the six moves, the last successful one first, and takes the first
@@ -559,12 +563,16 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
       }
       const float da = c.a - start.a, db = c.b - start.b;
       if (da * da + db * db > maxShiftM * maxShiftM || std::fabs(c.yawRad - start.yawRad) > maxYaw) continue;
+      const unsigned evaluationsBefore = evaluations_;
       const int sc = scoreOf(reg, box, c, band);
+      const bool evaluated = evaluations_ != evaluationsBefore;  // not a pose scored before
+      if (evaluated) spansOfBest = false;
       if (sc > bestScore) {
         bestScore = sc;
         best = c;
         lastMove = move;
         moved = true;
+        spansOfBest = evaluated;
       }
     }
     if (moved) continue;
@@ -574,10 +582,11 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
       band = narrower;
       bestScore = evaluate(reg, box, best, band, &inside);
       remember(best, band, bestScore);
+      spansOfBest = true;
     }
   }
   *pose = best;
-  evaluate(reg, box, best, band, &inside);
+  if (!spansOfBest) evaluate(reg, box, best, band, &inside);
   *score = countSpans(map, label);
   return true;
 }

@@ -132,6 +132,7 @@ private:
   FixedVector<int> grownFirst_, grownLast_;
   int x0_ = 0, y0_ = 0, x1_ = -1, y1_ = -1;
   int rowStep_ = 1;  // evaluate() reads the window's rows whose index is a multiple of this
+  unsigned evaluations_ = 0;  // evaluate() calls so far (fit() tells fresh scores from remembered ones)
 };
 
 }  // namespace cuboid
