@@ -126,7 +126,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   cellOf_.init(roiCap);
   colorPx_.init(roiCap);
   planeLabels_.init(roiCap);
-  groundUse_.init(roiCap);
+  groundHeights_.init(roiCap);
   groups_.init(roiCap);
   heights_.init(roiCap);
   clusterOf_.init(roiCap);
@@ -287,13 +287,14 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const bool useMap = !classMap.empty() && classMap.width == calib.color.width && classMap.height == calib.color.height;
   const std::size_t n = points_.size();
   // One pass: each point's height over the frame ground (kept in heights_ for step 7),
-  // whether it may be ground, and the histogram of those that may.
-  // Sized once and written through raw pointers: the byte stores of groundUse_ may alias
-  // anything, and push() would reload each vector's size and capacity every point.
+  // the heights of those that may be ground and may lie in the window chosen below (in
+  // point order, for the mean), and the histogram of those in reach.
+  // Written through raw pointers: push() would reload each vector's size and capacity every
+  // point.
   heights_.resize(n);
-  groundUse_.resize(n);
   float* const hs = heights_.data();
-  std::uint8_t* const use = groundUse_.data();
+  float* const groundH = groundHeights_.data();  // capacity maxRoiPoints >= n
+  std::size_t groundCount = 0;
   const Point3f* const pts = points_.data();
   const Point2f* const px = colorPx_.data();
   const Plane ground = frameGround_;
@@ -305,15 +306,18 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
     const float h = ground.signedDistance(pts[i]);
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
-    // Only points within reach can be ground; the others skip the look-up (their flag is
-    // never read: the mean below takes heights inside the chosen window only).
+    // Only points within reach can be ground; the others skip the look-up.
     if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
     hs[i] = h;
-    use[i] = brick ? 0 : 1;
-    if (brick || !inReach) continue;
+    if (brick) continue;
+    // The window [lo, hi) below lies in [-reach, reach): of the points out of reach only
+    // those at exactly -reach can be in it (when it starts at bin 0), and they are kept.
+    if (h >= -reach && h < reach) groundH[groundCount++] = h;
+    if (!inReach) continue;
     const int b = static_cast<int>((h + reach) / bin);
     if (b >= 0 && b < bins) ++hist[b];
   }
+  groundHeights_.resize(groundCount);
   // Sliding window over the bins; ties keep the lowest window (nearest the frame ground's
   // far side), so the choice is total and platform-independent.
   int best = -1, bestCount = 0, count = 0;
@@ -329,9 +333,8 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const float lo = -reach + static_cast<float>(best) * bin, hi = std::min(reach, lo + static_cast<float>(span) * bin);
   double sum = 0;
   int used = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (use[i] == 0) continue;
-    const float h = hs[i];
+  for (std::size_t k = 0; k < groundCount; ++k) {
+    const float h = groundH[k];
     if (h >= lo && h < hi) {
       sum += static_cast<double>(h);
       ++used;

@@ -209,7 +209,7 @@ private:
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
-  FixedVector<std::uint8_t> groundUse_;  // point -> may be ground (not brick-coloured)
+  FixedVector<float> groundHeights_;  // heights of the points that may be ground (step 5a), in point order
   // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
   // sized to the depth width in configure()).
   std::vector<Point3f> rowPoints_;
