@@ -175,10 +175,13 @@ inline Channels loadChannels(const std::uint8_t* in) {
   __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in));
   __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 16));
   __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 32));
+  // (The high halves are moved down with pshufd, which, unlike unpackhi, leaves its source
+  // intact: no register copies. Only the low eight bytes of each are read.)
   for (int round = 0; round < 4; ++round) {
-    const __m128i a2 = _mm_unpacklo_epi8(a, _mm_unpackhi_epi64(b, b));
-    const __m128i b2 = _mm_unpacklo_epi8(_mm_unpackhi_epi64(a, a), c);
-    const __m128i c2 = _mm_unpacklo_epi8(b, _mm_unpackhi_epi64(c, c));
+    const __m128i aHi = _mm_shuffle_epi32(a, 0xEE), bHi = _mm_shuffle_epi32(b, 0xEE), cHi = _mm_shuffle_epi32(c, 0xEE);
+    const __m128i a2 = _mm_unpacklo_epi8(a, bHi);
+    const __m128i b2 = _mm_unpacklo_epi8(aHi, c);
+    const __m128i c2 = _mm_unpacklo_epi8(b, cHi);
     a = a2;
     b = b2;
     c = c2;
@@ -241,12 +244,12 @@ inline std::uint32_t maybeMask(const Channels& p, const PreTestConsts& c) {
   const __m128i isG = _mm_cmpeq_epi8(p.g, v);
   const __m128i greenSum = _mm_adds_epu8(_mm_subs_epu8(p.r, p.b), mulShr8(dEven, dOdd, c.greenK));
   fail = _mm_or_si128(fail, _mm_and_si128(isG, _mm_subs_epu8(greenSum, d)));
-  // Red maximum (and not green): g -sat b over (d * redHueK) >> 8 and d under (v * redSatK) >> 8.
-  const __m128i isR = _mm_andnot_si128(isG, _mm_cmpeq_epi8(p.r, v));
-  const __m128i hueOk =
-      _mm_cmpeq_epi8(_mm_subs_epu8(_mm_subs_epu8(p.g, p.b), mulShr8(dEven, dOdd, c.redHueK)), zero);
-  const __m128i satOk = _mm_cmpeq_epi8(_mm_subs_epu8(mulShr8(vEven, vOdd, c.redSatK), d), zero);
-  fail = _mm_or_si128(fail, _mm_andnot_si128(_mm_or_si128(hueOk, satOk), isR));
+  // Red maximum (and not green): g -sat b over (d * redHueK) >> 8 and d under (v * redSatK) >> 8,
+  // both where the minimum of the two excesses is non-zero. Where blue is the maximum g -sat b
+  // is 0, so "not green" needs no test of red.
+  const __m128i hueOver = _mm_subs_epu8(_mm_subs_epu8(p.g, p.b), mulShr8(dEven, dOdd, c.redHueK));
+  const __m128i satUnder = _mm_subs_epu8(mulShr8(vEven, vOdd, c.redSatK), d);
+  fail = _mm_or_si128(fail, _mm_andnot_si128(isG, _mm_min_epu8(hueOver, satUnder)));
   return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(fail, zero)));
 }
 
@@ -315,10 +318,10 @@ inline std::uint32_t maybeMask(const Channels& p, const PreTestConsts& t) {
   const uint8x16_t greenSum = vqaddq_u8(vqsubq_u8(r, b), mulShr8(d, t.greenK));
   ok = vbicq_u8(ok, vandq_u8(isG, vcgtq_u8(greenSum, d)));
   // Red maximum (and not green): g -sat b over (d * redHueK) >> 8 and d under (v * redSatK) >> 8.
-  const uint8x16_t isR = vbicq_u8(vceqq_u8(r, v), isG);
+  // Where blue is the maximum g -sat b is 0, so "not green" needs no test of red.
   const uint8x16_t redFail =
       vandq_u8(vcgtq_u8(vqsubq_u8(g, b), mulShr8(d, t.redHueK)), vcltq_u8(d, mulShr8(v, t.redSatK)));
-  ok = vbicq_u8(ok, vandq_u8(isR, redFail));
+  ok = vbicq_u8(ok, vbicq_u8(redFail, isG));
   // One bit per pixel: lane k keeps bit k % 8 of its half, the halves are summed pairwise.
   static const std::uint8_t kBits[16] = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
   const uint8x16_t bits = vandq_u8(ok, vld1q_u8(kBits));

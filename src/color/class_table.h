@@ -76,7 +76,8 @@ public:
   ///    the most the labelled colours allow (0: no test);
   ///  - red: not both (g -sat b) > (d * redHueK) >> 8 and d < (v * redSatK) >> 8: towards
   ///    orange (g well above b) a second, tighter cone (e.g. sand, a pale orange; redSatK 0:
-  ///    no test).
+  ///    no test). It is tested wherever green is not the maximum: with blue the maximum
+  ///    g -sat b is 0 and it cannot fail.
   /// configure() derives the numbers from the labelled colours and checks the SIMD test on
   /// every labelled colour; `enabled` is false if that check failed (never seen; then every
   /// pixel is looked up).
@@ -99,8 +100,8 @@ public:
       const int sum = (r > b ? r - b : 0) + ((d * t.greenK) >> 8);
       return (sum < 255 ? sum : 255) <= d;
     }
-    if (r == v) return !((g > b ? g - b : 0) > ((d * t.redHueK) >> 8) && d < ((v * t.redSatK) >> 8));
-    return true;
+    // Red or blue maximum: with blue g -sat b is 0, and the red limit never fails.
+    return !((g > b ? g - b : 0) > ((d * t.redHueK) >> 8) && d < ((v * t.redSatK) >> 8));
   }
   /// The SIMD pre-test (as labelImage runs it) on 16 RGB pixels: bit k set if pixel k passes.
   std::uint32_t preTestMask16(const std::uint8_t* rgb48) const;
