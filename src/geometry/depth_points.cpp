@@ -238,7 +238,9 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
       std::uint64_t rawBits = 0;
       std::memcpy(&rawBits, &raw, sizeof rawBits);
       if (rawBits == 0) continue;
-      const Float4 z = __builtin_convertvector(raw, Float4) * scale;
+      // Widened to 32-bit lanes first: the conversion is then one vector instruction (a
+      // 16-bit value converts to float exactly either way).
+      const Float4 z = __builtin_convertvector(__builtin_convertvector(raw, Int4), Float4) * scale;
       const Float4 px = col * z, py = rowTerm * z;
       Float4 x, y, zc;
       toColor4(px, py, z, &x, &y, &zc);
