@@ -128,6 +128,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   planeLabels_.init(roiCap);
   groundHeights_.init(roiCap);
   groups_.init(roiCap);
+  candidates_.init(roiCap);
   heights_.init(roiCap);
   clusterOf_.init(roiCap);
   order_.init(2 * roiCap);  // the clusters, then room for one joined pair (step 10f)
@@ -612,6 +613,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // stores may alias anything, which would reload every member each point.
   groups_.resize(n);
   std::size_t candidates = 0;
+  std::uint32_t* const cand = candidates_.data();  // capacity maxRoiPoints >= n
   {
     std::uint8_t* const grp = groups_.data();
     float* const hs = heights_.data();
@@ -641,6 +643,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
         group = 0;
       grp[i] = group;
+      cand[candidates] = static_cast<std::uint32_t>(i);  // kept only when group is 1
       candidates += group;
     }
   }
@@ -665,16 +668,19 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cp.perMeter2M = 1.42f * params_.noiseSigmas * noiseRms_;
   // Sized only: cluster() starts by setting every label to -1.
   clusterOf_.resize(n);
-  const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
+  const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span(),
+                                          Span<const std::uint32_t>(candidates_.data(), candidates));
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
   // capacity are counted and skipped.
   const int kept = std::min(clusters, maxClusters_);
   if (clusters > kept) stats.add(Counter::DroppedClusters, static_cast<std::uint32_t>(clusters - kept));
+  // Only the candidates of step 7 carry a cluster (cluster() labels every other point -1),
+  // so both passes run over their list, which is in point order.
   clusterStart_.clear();
   for (int c = 0; c <= kept; ++c) clusterStart_.push(0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t c = clusterOf_[i];
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const std::int32_t c = clusterOf_[cand[k]];
     if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
@@ -683,10 +689,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   order_.resize(n);
   cursor_.clear();
   for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const std::uint32_t i = cand[k];
     const std::int32_t c = clusterOf_[i];
     if (c < 0 || c >= kept) continue;
-    order_[cursor_[static_cast<std::size_t>(c)]++] = static_cast<std::uint32_t>(i);
+    order_[cursor_[static_cast<std::size_t>(c)]++] = i;
   }
 
   // Step 10: the brick-top test of every cluster large enough; those that fail are kept

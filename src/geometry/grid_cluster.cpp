@@ -21,7 +21,7 @@ std::uint32_t GridClusterer::find(std::uint32_t i) {
 }
 
 int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> groups, const ClusterParams& params,
-                           Span<std::int32_t> labels) {
+                           Span<std::int32_t> labels, Span<const std::uint32_t> members) {
   std::size_t n = grid.points.size();
   if (groups.size() < n) n = groups.size();
   if (labels.size() < n) n = labels.size();
@@ -97,16 +97,24 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
     // any order the labels would be the same (see the union).
     std::size_t rowStart = 0, rowEnd = 0;
     int gy = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (groups[i] == 0) continue;
+    const auto visitPoint = [&](std::size_t i) {
+      if (groups[i] == 0) return;
       const std::size_t c = grid.cellOf[i];
-      if (c >= cellsUsed || cells[c] != static_cast<std::int32_t>(i)) continue;  // not in the grid
+      if (c >= cellsUsed || cells[c] != static_cast<std::int32_t>(i)) return;  // not in the grid
       if (c < rowStart || c >= rowEnd) {
         gy = static_cast<int>(c / static_cast<std::size_t>(w));
         rowStart = static_cast<std::size_t>(gy) * static_cast<std::size_t>(w);
         rowEnd = rowStart + static_cast<std::size_t>(w);
       }
       visit(cells + rowStart, static_cast<int>(c - rowStart), gy, static_cast<std::int32_t>(i));
+    };
+    // With the members listed, the points of group 0 are not even looked at (the same
+    // points in the same order as the loop over all).
+    if (!members.empty()) {
+      for (const std::uint32_t i : members)
+        if (i < n) visitPoint(i);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) visitPoint(i);
     }
   } else {
     for (int gy = 0; gy < h; ++gy) {
@@ -119,13 +127,20 @@ int GridClusterer::cluster(const PointGrid& grid, Span<const std::uint8_t> group
     }
   }
 
-  // Step 2: compact labels in order of first appearance (point index order).
+  // Step 2: compact labels in order of first appearance (point index order). A root is a
+  // point of its set's group, so with the members listed it comes before its set's others.
   int count = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (groups[i] == 0) continue;
+  const auto labelPoint = [&](std::size_t i) {
+    if (groups[i] == 0) return;
     const std::uint32_t root = find(static_cast<std::uint32_t>(i));
     if (root == i) labels[i] = count++;
     else labels[i] = labels[root];  // root < i, so already labelled
+  };
+  if (!members.empty() && grid.cellOf.size() >= n) {
+    for (const std::uint32_t i : members)
+      if (i < n) labelPoint(i);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) labelPoint(i);
   }
   return count;
 }

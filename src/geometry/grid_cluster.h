@@ -49,8 +49,10 @@ public:
   /// groups[i] == 0 excludes point i. Writes labels[i] = cluster id (0.. count-1, numbered
   /// in the order of the points' first appearance, so the result is deterministic) or -1.
   /// Returns the number of clusters. Points beyond the configured size are excluded.
+  /// `members` (optional, used together with grid.cellOf): every point with a non-zero group,
+  /// in increasing order; only those are then visited, with the same labels as without.
   int cluster(const PointGrid& grid, Span<const std::uint8_t> groups, const ClusterParams& params,
-              Span<std::int32_t> labels);
+              Span<std::int32_t> labels, Span<const std::uint32_t> members = Span<const std::uint32_t>());
 
 private:
   std::uint32_t find(std::uint32_t i);

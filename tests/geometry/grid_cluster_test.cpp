@@ -111,8 +111,9 @@ TEST(GridClusterer, MatchesQuadraticReferenceOnRandomClouds) {
 }
 
 TEST(GridClusterer, PointCellsGiveTheSameLabelsAsTheCellScan) {
-  // With cellOf the clusterer visits the points of a group only; the labels must be those of
-  // the scan over every cell, also for a grid cut short (points of rows past its height).
+  // With cellOf the clusterer visits the points of a group only (and with the members listed,
+  // looks at no other); the labels must be those of the scan over every cell, also for a grid
+  // cut short (points of rows past its height).
   GridClusterer clusterer;
   clusterer.configure(4000);
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
@@ -134,6 +135,15 @@ TEST(GridClusterer, PointCellsGiveTheSameLabelsAsTheCellScan) {
     const int nCells = clusterer.cluster(grid, groups, p, Span<std::int32_t>(viaCells.data(), viaCells.size()));
     EXPECT_EQ(nScan, nCells) << "seed " << seed;
     EXPECT_EQ(scan, viaCells) << "seed " << seed;
+    // The members (the points of a non-zero group, in order) visited alone: the same labels.
+    std::vector<std::uint32_t> members;
+    for (std::size_t i = 0; i < c.points.size(); ++i)
+      if (c.groups[i] != 0) members.push_back(static_cast<std::uint32_t>(i));
+    std::vector<std::int32_t> viaMembers(c.points.size(), 7);
+    const int nMembers = clusterer.cluster(grid, groups, p, Span<std::int32_t>(viaMembers.data(), viaMembers.size()),
+                                           Span<const std::uint32_t>(members.data(), members.size()));
+    EXPECT_EQ(nScan, nMembers) << "seed " << seed;
+    EXPECT_EQ(scan, viaMembers) << "seed " << seed;
   }
 }
 
