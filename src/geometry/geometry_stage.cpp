@@ -110,6 +110,7 @@ const char* roiOutcomeName(RoiOutcome o) {
 
 Status GeometryStage::configure(const Config& config, const CameraCalibration& calib) {
   configured_ = false;
+  centroidPending_ = false;
   CUBOID_TRY(config.validate());
   CUBOID_TRY(validateCalibration(calib));
   params_ = config.geometry;
@@ -162,6 +163,23 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   frameGroundValid_ = false;
   configured_ = true;
   return Status::ok();
+}
+
+const RoiDebug& GeometryStage::lastRoi() const {
+  // The centroid's x and y are inspection data only: summed here when asked for, over the
+  // ROI's points (kept until the next verify()) in the order and precision step 3 would
+  // have used, so that the frame loop does not pay for them.
+  if (centroidPending_) {
+    double sumX = 0, sumY = 0;
+    for (const Point3f& p : points_) {
+      sumX += static_cast<double>(p.x);
+      sumY += static_cast<double>(p.y);
+    }
+    const auto n = static_cast<double>(points_.size());
+    debug_.centroid = Point3f{static_cast<float>(sumX / n), static_cast<float>(sumY / n), debug_.meanDepthM};
+    centroidPending_ = false;
+  }
+  return debug_;
 }
 
 RansacParams GeometryStage::ransacParams() const {
@@ -366,6 +384,7 @@ bool GeometryStage::chooseGround(Plane* ground, GroundSource* source) {
 RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std::uint16_t> depth,
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
+  centroidPending_ = false;
   undersizedTop_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
@@ -460,7 +479,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // depth point -> extrinsics -> colour intrinsics with distortion).
   // Written through raw pointers with the counts in locals (then the sizes set once):
   // push() would reload each vector's size and capacity every cell.
-  double sumZ = 0, sumX = 0, sumY = 0;
+  double sumZ = 0;
   std::size_t np = 0, nc = 0;
   {
     const std::size_t pointCap = points_.capacity(), cellCap = cells_.capacity();
@@ -492,8 +511,6 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
             px[np] = Point2f{cu, cv};
             ++np;
             sumZ += static_cast<double>(p.z);
-            sumX += static_cast<double>(p.x);
-            sumY += static_cast<double>(p.y);
           }
         }
         cellsOut[nc++] = cell;
@@ -511,7 +528,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   if (n < minPoints || n < 3) return RoiOutcome::NoDepth;
   const auto meanZ = static_cast<float>(sumZ / static_cast<double>(n));
   debug_.meanDepthM = meanZ;
-  debug_.centroid = Point3f{static_cast<float>(sumX / static_cast<double>(n)), static_cast<float>(sumY / static_cast<double>(n)), meanZ};
+  centroidPending_ = true;  // its x and y: see lastRoi()
 
   // Step 4: too close for a trustworthy top (the D435 minimum range is ~0.3 m at 848x480).
   if (meanZ < params_.minDepthM) {

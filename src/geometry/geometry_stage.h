@@ -104,7 +104,7 @@ public:
   float noiseRmsAt1mM() const { return noiseRms_; }
   float confirmRangeM() const { return confirmRange_; }
   int frameGroundInliers() const { return frameGroundInliers_; }
-  const RoiDebug& lastRoi() const { return debug_; }
+  const RoiDebug& lastRoi() const;
   /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
   /// smaller) than its brick: possibly one piece of a top cut by a plate of another colour.
   bool lastRoiHadUndersizedTop() const { return undersizedTop_; }
@@ -238,7 +238,9 @@ private:
   bool frameGroundValid_ = false;
   int frameGroundInliers_ = 0;
 
-  RoiDebug debug_;
+  // Mutable: lastRoi() fills in the centroid's x and y on demand (centroidPending_).
+  mutable RoiDebug debug_;
+  mutable bool centroidPending_ = false;
 };
 
 }  // namespace cuboid

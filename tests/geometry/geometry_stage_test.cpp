@@ -92,6 +92,39 @@ SynthScene sceneWithBrick(float cameraHeight, float pitch, SynthBox box) {
   return s;
 }
 
+TEST(GeometryStage, LastRoiCentroidIsTheMeanOfItsPointsUntilTheNextRoi) {
+  // lastRoi() sums the centroid's x and y when asked: it must be the ROI's points' mean (z:
+  // the mean depth), the same however often it is asked, and gone after an ROI without points.
+  SynthBox red;
+  const SynthScene scene = sceneWithBrick(1.5f, 0.9f, red);
+  Image<std::uint16_t> depth;
+  scene.renderDepth(depth);
+  GeometryStage stage;
+  ASSERT_TRUE(stage.configure(Config::defaults(), scene.calib).isOk());
+  FrameStats stats;
+  FixedVector<Detection> out(8);
+  stage.beginFrame(depth.view().asConst(), stats);
+  RoiRequest req;
+  req.classId = 0;
+  scene.colorRoi(0, req.colorRoi);
+  ASSERT_EQ(stage.verify(req, depth.view().asConst(), out, stats), RoiOutcome::Confirmed);
+  const Point3f c = stage.lastRoi().centroid;
+  EXPECT_EQ(c.z, stage.lastRoi().meanDepthM);
+  EXPECT_EQ(stage.lastRoi().centroid.x, c.x);
+  EXPECT_EQ(stage.lastRoi().centroid.y, c.y);
+  // The box holds the brick and the ground around it: their mean is near the brick.
+  const Point3f top = scene.topCenter(0);
+  EXPECT_LT(std::fabs(c.x - top.x), 0.3f);
+  EXPECT_LT(std::fabs(c.y - top.y), 0.3f);
+  EXPECT_GT(stage.lastRoi().points, 100);
+  // An ROI off the image has no points, and no centroid.
+  RoiRequest none = req;
+  none.colorRoi[0] = none.colorRoi[2] = -50;
+  EXPECT_EQ(stage.verify(none, depth.view().asConst(), out, stats), RoiOutcome::NoDepth);
+  EXPECT_EQ(stage.lastRoi().centroid.x, 0.0f);
+  EXPECT_EQ(stage.lastRoi().centroid.y, 0.0f);
+}
+
 TEST(GeometryStage, ConfirmsRedBrickInSlantedView) {
   SynthBox red;
   red.yawRad = 0.4f;
