@@ -188,8 +188,13 @@ void DepthRegistration::deprojectRow(const std::uint16_t* row, int v, int u0, in
   }
 }
 
+void DepthRegistration::columnTerms(int u0, int stride, int count, float* cols) const {
+  if (!depthPinhole_ || colTerm_.empty()) return;
+  for (int k = 0; k < count; ++k) cols[k] = colTerm_[static_cast<std::size_t>(u0 + k * stride)];
+}
+
 void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stride, int count,
-                               const RowOut& out) const {
+                               const RowOut& out, const float* cols) const {
   float* const ox = out.x;
   float* const oy = out.y;
   float* const oz = out.z;
@@ -229,6 +234,9 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
       if (stride == 1) {
         std::memcpy(&raw, row + uk, sizeof raw);
         std::memcpy(&col, colTerm + uk, sizeof col);
+      } else if (cols != nullptr) {
+        for (int i = 0; i < 4; ++i) raw[i] = row[uk + i * stride];
+        std::memcpy(&col, cols + k, sizeof col);  // the same values, gathered once per grid
       } else {
         for (int i = 0; i < 4; ++i) {
           raw[i] = row[uk + i * stride];

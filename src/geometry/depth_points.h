@@ -52,7 +52,14 @@ public:
   /// per pixel: the per-column and per-row terms of the deprojection come from tables, four
   /// pixels are mapped at a time in vector registers, and exactly identity extrinsics skip
   /// the rotation. The pixels must lie in the image.
-  void mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, const RowOut& out) const;
+  /// `cols` (optional): columnTerms() of the same u0, stride and count, so that rows of one
+  /// grid do not gather them again (the results are the same bits either way).
+  void mapRow(const std::uint16_t* row, int v, int u0, int stride, int count, const RowOut& out,
+              const float* cols = nullptr) const;
+  /// The column factor (u - ppx) / fx of deprojectDepth for the pixels u0 + k * stride,
+  /// k < count, into cols[k] (for mapRow). A depth model with distortion has none: nothing
+  /// is written, and mapRow does not read them.
+  void columnTerms(int u0, int stride, int count, float* cols) const;
   /// Colour pixel (u, v) seen at depth z (colour frame) -> depth pixel.
   void colorPixelToDepth(float u, float v, float zColor, float* du, float* dv) const;
 

@@ -149,6 +149,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   rowPoints_.assign(depthWidth, Point3f{});
   for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
   rowCu_.assign(depthWidth, 0.0f);
+  rowCols_.assign(depthWidth, 0.0f);
   rowCv_.assign(depthWidth, 0.0f);
 
   const int s = params_.groundSampleStride;
@@ -417,9 +418,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const int u0 = box.x0 + coarse / 2;
     const int count = u0 <= box.x1 ? (box.x1 - u0) / coarse + 1 : 0;
     const DepthRegistration::RowOut mapped = rowOut();
+    float* const cols = rowCols_.data();  // the grid's column terms, gathered once
+    reg_.columnTerms(u0, coarse, count, cols);
     for (int v = box.y0 + coarse / 2; v <= box.y1; v += coarse) {
       const std::uint16_t* row = depth.row(v);
-      reg_.mapRow(row, v, u0, coarse, count, mapped);  // deprojectDepth + depthPointToColor, bit for bit
+      reg_.mapRow(row, v, u0, coarse, count, mapped, cols);  // deprojectDepth + depthPointToColor, bit for bit
       for (int k = 0; k < count; ++k) {
         if (row[u0 + k * coarse] == 0) continue;
         const float z = mapped.z[k];
@@ -489,12 +492,14 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     Point2f* const px = colorPx_.data();
     const float maxDepth = params_.maxDepthM;
     const DepthRegistration::RowOut mapped = rowOut();  // a local copy: no member reloads per cell
+    float* const cols = rowCols_.data();  // the grid's column terms, gathered once
+    reg_.columnTerms(box.x0, stride, gridW_, cols);
     for (int gy = 0; gy < gridH_; ++gy) {
       const int v = box.y0 + gy * stride;
       const std::uint16_t* row = depth.row(v);
       // The row's cells in one call: the same points and colour pixels as deprojectDepth and
       // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped);
+      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped, cols);
       for (int gx = 0; gx < gridW_; ++gx) {
         const int u = box.x0 + gx * stride;
         if (nc == cellCap) break;
@@ -886,7 +891,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       nearTop += heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z) ? 1 : 0;
     }
     const bool all = nearTop < static_cast<std::size_t>(params_.minClusterPoints);
-    for (std::size_t k = begin; k < end; ++k) {
+    // Once one point is at a border the cluster is partial: the rest need no look.
+    for (std::size_t k = begin; k < end && !partial; ++k) {
       const std::uint32_t i = order_[k];
       if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
       const Point2f& px = colorPx_[i];

@@ -215,6 +215,7 @@ private:
   // sized to the depth width in configure()).
   std::vector<Point3f> rowPoints_;
   std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
+  std::vector<float> rowCols_;  // DepthRegistration::columnTerms of the grid being mapped
   DepthRegistration::RowOut rowOut() { return {rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()}; }
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};

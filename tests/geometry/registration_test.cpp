@@ -150,6 +150,11 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
         const auto n = static_cast<std::size_t>(count);
         std::vector<float> x(n), y(n), z(n), cu(n), cv(n);
         reg.mapRow(row.data(), v, u0, stride, count, {x.data(), y.data(), z.data(), cu.data(), cv.data()});
+        // With the column terms gathered beforehand: the same bits.
+        std::vector<float> cols(n), x2(n), y2(n), z2(n), cu2(n), cv2(n);
+        reg.columnTerms(u0, stride, count, cols.data());
+        reg.mapRow(row.data(), v, u0, stride, count, {x2.data(), y2.data(), z2.data(), cu2.data(), cv2.data()},
+                   cols.data());
         std::vector<Point3f> only(static_cast<std::size_t>(count));
         reg.deprojectRow(row.data(), v, u0, stride, count, only.data());
         for (int k = 0; k < count; ++k) {
@@ -167,6 +172,11 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
           ASSERT_EQ(bits(only[i].z), bits(p.z)) << u << "," << v;
           ASSERT_EQ(bits(cu[i]), bits(eu)) << u << "," << v;
           ASSERT_EQ(bits(cv[i]), bits(ev)) << u << "," << v;
+          ASSERT_EQ(bits(x2[i]), bits(p.x)) << u << "," << v;
+          ASSERT_EQ(bits(y2[i]), bits(p.y)) << u << "," << v;
+          ASSERT_EQ(bits(z2[i]), bits(p.z)) << u << "," << v;
+          ASSERT_EQ(bits(cu2[i]), bits(eu)) << u << "," << v;
+          ASSERT_EQ(bits(cv2[i]), bits(ev)) << u << "," << v;
         }
       }
     }
