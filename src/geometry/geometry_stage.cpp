@@ -485,7 +485,9 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   double sumZ = 0;
   std::size_t np = 0, nc = 0;
   {
-    const std::size_t pointCap = points_.capacity(), cellCap = cells_.capacity();
+    // Every point takes a cell, so np <= nc < cellCap <= the points' capacity at each new
+    // point: it needs no capacity test of its own.
+    const std::size_t cellCap = std::min(cells_.capacity(), points_.capacity());
     Point3f* const pts = points_.data();
     std::int32_t* const cellsOut = cells_.data();
     std::uint32_t* const cellOf = cellOf_.data();
@@ -509,7 +511,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
           const float cu = mapped.cu[gx], cv = mapped.cv[gx];
           if (!inColorBox(cu, cv)) {
             cell = PointGrid::kOutside;
-          } else if (p.z > 0 && p.z <= maxDepth && np < pointCap) {
+          } else if (p.z > 0 && p.z <= maxDepth) {
             cell = static_cast<std::int32_t>(np);
             pts[np] = p;
             cellOf[np] = static_cast<std::uint32_t>(nc);
