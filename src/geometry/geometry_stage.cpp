@@ -77,9 +77,10 @@ bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Te
   // Away from the border (nearly every point) the window needs no clamping, and all nine
   // tests run without branches: they are pure, so "any" is the same as stopping at a hit.
   if (cu >= 1 && cu < w1 && cv >= 1 && cv < h1) {
-    const std::uint8_t* t = map.row(cv - 1) + cu;
+    // The rows above and below are one stride from the middle one (one row address to form).
     const std::uint8_t* m = map.row(cv) + cu;
-    const std::uint8_t* b = map.row(cv + 1) + cu;
+    const std::uint8_t* t = m - map.strideBytes;
+    const std::uint8_t* b = m + map.strideBytes;
     const bool top = test(t[-1]) | test(t[0]) | test(t[1]);
     const bool mid = test(m[-1]) | test(m[0]) | test(m[1]);
     const bool bottom = test(b[-1]) | test(b[0]) | test(b[1]);
@@ -899,15 +900,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
       const Point2f& px = colorPx_[i];
       if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
+      // The four neighbours: off the grid, or a cell outside the colour box.
       const int cell = static_cast<int>(cellOf_[i]);
       const int gx = cell % gridW_, gy = cell / gridW_;
-      const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
-      for (const auto& q : nb) {
-        if (q[0] < 0 || q[1] < 0 || q[0] >= gridW_ || q[1] >= gridH_ ||
-            cells_[static_cast<std::size_t>(q[1]) * static_cast<std::size_t>(gridW_) + static_cast<std::size_t>(q[0])] ==
-                PointGrid::kOutside)
-          partial = true;
-      }
+      const std::int32_t* const c = cells_.data() + cell;
+      const auto w = static_cast<std::ptrdiff_t>(gridW_);
+      if (gx == 0 || c[-1] == PointGrid::kOutside || gx + 1 >= gridW_ || c[1] == PointGrid::kOutside || gy == 0 ||
+          c[-w] == PointGrid::kOutside || gy + 1 >= gridH_ || c[w] == PointGrid::kOutside)
+        partial = true;
     }
   }
 
