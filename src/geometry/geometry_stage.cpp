@@ -82,9 +82,10 @@ bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Te
   // Away from the border (nearly every point) the window needs no clamping, and all nine
   // tests run without branches: they are pure, so "any" is the same as stopping at a hit.
   if (cu >= 1 && cu < w1 && cv >= 1 && cv < h1) {
-    const std::uint8_t* t = map.row(cv - 1) + cu;
+    // The rows above and below are one stride from the middle one (one row address to form).
     const std::uint8_t* m = map.row(cv) + cu;
-    const std::uint8_t* b = map.row(cv + 1) + cu;
+    const std::uint8_t* t = m - map.strideBytes;
+    const std::uint8_t* b = m + map.strideBytes;
     const bool top = test(t[-1]) | test(t[0]) | test(t[1]);
     const bool mid = test(m[-1]) | test(m[0]) | test(m[1]);
     const bool bottom = test(b[-1]) | test(b[0]) | test(b[1]);
@@ -115,6 +116,7 @@ const char* roiOutcomeName(RoiOutcome o) {
 
 Status GeometryStage::configure(const Config& config, const CameraCalibration& calib) {
   configured_ = false;
+  centroidPending_ = false;
   CUBOID_TRY(config.validate());
   CUBOID_TRY(validateCalibration(calib));
   params_ = config.geometry;
@@ -131,8 +133,9 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   cellOf_.init(roiCap);
   colorPx_.init(roiCap);
   planeLabels_.init(roiCap);
-  groundUse_.init(roiCap);
+  groundHeights_.init(roiCap);
   groups_.init(roiCap);
+  candidates_.init(roiCap);
   heights_.init(roiCap);
   clusterOf_.init(roiCap);
   order_.init(2 * roiCap);  // the clusters, then room for one joined pair (step 10f)
@@ -152,6 +155,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   rowPoints_.assign(depthWidth, Point3f{});
   for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
   rowCu_.assign(depthWidth, 0.0f);
+  rowCols_.assign(depthWidth, 0.0f);
   rowCv_.assign(depthWidth, 0.0f);
 
   const int s = params_.groundSampleStride;
@@ -166,6 +170,23 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   frameGroundValid_ = false;
   configured_ = true;
   return Status::ok();
+}
+
+const RoiDebug& GeometryStage::lastRoi() const {
+  // The centroid's x and y are inspection data only: summed here when asked for, over the
+  // ROI's points (kept until the next verify()) in the order and precision step 3 would
+  // have used, so that the frame loop does not pay for them.
+  if (centroidPending_) {
+    double sumX = 0, sumY = 0;
+    for (const Point3f& p : points_) {
+      sumX += static_cast<double>(p.x);
+      sumY += static_cast<double>(p.y);
+    }
+    const auto n = static_cast<double>(points_.size());
+    debug_.centroid = Point3f{static_cast<float>(sumX / n), static_cast<float>(sumY / n), debug_.meanDepthM};
+    centroidPending_ = false;
+  }
+  return debug_;
 }
 
 RansacParams GeometryStage::ransacParams() const {
@@ -292,13 +313,14 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const bool useMap = !classMap.empty() && classMap.width == calib.color.width && classMap.height == calib.color.height;
   const std::size_t n = points_.size();
   // One pass: each point's height over the frame ground (kept in heights_ for step 7),
-  // whether it may be ground, and the histogram of those that may.
-  // Sized once and written through raw pointers: the byte stores of groundUse_ may alias
-  // anything, and push() would reload each vector's size and capacity every point.
+  // the heights of those that may be ground and may lie in the window chosen below (in
+  // point order, for the mean), and the histogram of those in reach.
+  // Written through raw pointers: push() would reload each vector's size and capacity every
+  // point.
   heights_.resize(n);
-  groundUse_.resize(n);
   float* const hs = heights_.data();
-  std::uint8_t* const use = groundUse_.data();
+  float* const groundH = groundHeights_.data();  // capacity maxRoiPoints >= n
+  std::size_t groundCount = 0;
   const Point3f* const pts = points_.data();
   const Point2f* const px = colorPx_.data();
   const Plane ground = frameGround_;
@@ -310,15 +332,18 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
     const float h = ground.signedDistance(pts[i]);
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
-    // Only points within reach can be ground; the others skip the look-up (their flag is
-    // never read: the mean below takes heights inside the chosen window only).
+    // Only points within reach can be ground; the others skip the look-up.
     if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
     hs[i] = h;
-    use[i] = brick ? 0 : 1;
-    if (brick || !inReach) continue;
+    if (brick) continue;
+    // The window [lo, hi) below lies in [-reach, reach): of the points out of reach only
+    // those at exactly -reach can be in it (when it starts at bin 0), and they are kept.
+    if (h >= -reach && h < reach) groundH[groundCount++] = h;
+    if (!inReach) continue;
     const int b = static_cast<int>((h + reach) / bin);
     if (b >= 0 && b < bins) ++hist[b];
   }
+  groundHeights_.resize(groundCount);
   // Sliding window over the bins; ties keep the lowest window (nearest the frame ground's
   // far side), so the choice is total and platform-independent.
   int best = -1, bestCount = 0, count = 0;
@@ -334,9 +359,8 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   const float lo = -reach + static_cast<float>(best) * bin, hi = std::min(reach, lo + static_cast<float>(span) * bin);
   double sum = 0;
   int used = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (use[i] == 0) continue;
-    const float h = hs[i];
+  for (std::size_t k = 0; k < groundCount; ++k) {
+    const float h = groundH[k];
     if (h >= lo && h < hi) {
       sum += static_cast<double>(h);
       ++used;
@@ -367,6 +391,7 @@ bool GeometryStage::chooseGround(Plane* ground, GroundSource* source) {
 RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std::uint16_t> depth,
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
+  centroidPending_ = false;
   undersizedTop_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
@@ -399,9 +424,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const int u0 = box.x0 + coarse / 2;
     const int count = u0 <= box.x1 ? (box.x1 - u0) / coarse + 1 : 0;
     const DepthRegistration::RowOut mapped = rowOut();
+    float* const cols = rowCols_.data();  // the grid's column terms, gathered once
+    reg_.columnTerms(u0, coarse, count, cols);
     for (int v = box.y0 + coarse / 2; v <= box.y1; v += coarse) {
       const std::uint16_t* row = depth.row(v);
-      reg_.mapRow(row, v, u0, coarse, count, mapped);  // deprojectDepth + depthPointToColor, bit for bit
+      reg_.mapRow(row, v, u0, coarse, count, mapped, cols);  // deprojectDepth + depthPointToColor, bit for bit
       for (int k = 0; k < count; ++k) {
         if (row[u0 + k * coarse] == 0) continue;
         const float z = mapped.z[k];
@@ -461,22 +488,26 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // depth point -> extrinsics -> colour intrinsics with distortion).
   // Written through raw pointers with the counts in locals (then the sizes set once):
   // push() would reload each vector's size and capacity every cell.
-  double sumZ = 0, sumX = 0, sumY = 0;
+  double sumZ = 0;
   std::size_t np = 0, nc = 0;
   {
-    const std::size_t pointCap = points_.capacity(), cellCap = cells_.capacity();
+    // Every point takes a cell, so np <= nc < cellCap <= the points' capacity at each new
+    // point: it needs no capacity test of its own.
+    const std::size_t cellCap = std::min(cells_.capacity(), points_.capacity());
     Point3f* const pts = points_.data();
     std::int32_t* const cellsOut = cells_.data();
     std::uint32_t* const cellOf = cellOf_.data();
     Point2f* const px = colorPx_.data();
     const float maxDepth = params_.maxDepthM;
     const DepthRegistration::RowOut mapped = rowOut();  // a local copy: no member reloads per cell
+    float* const cols = rowCols_.data();  // the grid's column terms, gathered once
+    reg_.columnTerms(box.x0, stride, gridW_, cols);
     for (int gy = 0; gy < gridH_; ++gy) {
       const int v = box.y0 + gy * stride;
       const std::uint16_t* row = depth.row(v);
       // The row's cells in one call: the same points and colour pixels as deprojectDepth and
       // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped);
+      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped, cols);
       for (int gx = 0; gx < gridW_; ++gx) {
         const int u = box.x0 + gx * stride;
         if (nc == cellCap) break;
@@ -486,15 +517,13 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
           const float cu = mapped.cu[gx], cv = mapped.cv[gx];
           if (!inColorBox(cu, cv)) {
             cell = PointGrid::kOutside;
-          } else if (p.z > 0 && p.z <= maxDepth && np < pointCap) {
+          } else if (p.z > 0 && p.z <= maxDepth) {
             cell = static_cast<std::int32_t>(np);
             pts[np] = p;
             cellOf[np] = static_cast<std::uint32_t>(nc);
             px[np] = Point2f{cu, cv};
             ++np;
             sumZ += static_cast<double>(p.z);
-            sumX += static_cast<double>(p.x);
-            sumY += static_cast<double>(p.y);
           }
         }
         cellsOut[nc++] = cell;
@@ -512,7 +541,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   if (n < minPoints || n < 3) return RoiOutcome::NoDepth;
   const auto meanZ = static_cast<float>(sumZ / static_cast<double>(n));
   debug_.meanDepthM = meanZ;
-  debug_.centroid = Point3f{static_cast<float>(sumX / static_cast<double>(n)), static_cast<float>(sumY / static_cast<double>(n)), meanZ};
+  centroidPending_ = true;  // its x and y: see lastRoi()
 
   // Step 4: too close for a trustworthy top (the D435 minimum range is ~0.3 m at 848x480).
   if (meanZ < params_.minDepthM) {
@@ -614,6 +643,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // stores may alias anything, which would reload every member each point.
   groups_.resize(n);
   std::size_t candidates = 0;
+  std::uint32_t* const cand = candidates_.data();  // capacity maxRoiPoints >= n
   {
     std::uint8_t* const grp = groups_.data();
     float* const hs = heights_.data();
@@ -643,6 +673,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
         group = 0;
       grp[i] = group;
+      cand[candidates] = static_cast<std::uint32_t>(i);  // kept only when group is 1
       candidates += group;
     }
   }
@@ -667,16 +698,19 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cp.perMeter2M = 1.42f * params_.noiseSigmas * noiseRms_;
   // Sized only: cluster() starts by setting every label to -1.
   clusterOf_.resize(n);
-  const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span());
+  const int clusters = clusterer_.cluster(grid, groups_.span(), cp, clusterOf_.span(),
+                                          Span<const std::uint32_t>(candidates_.data(), candidates));
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
   // capacity are counted and skipped.
   const int kept = std::min(clusters, maxClusters_);
   if (clusters > kept) stats.add(Counter::DroppedClusters, static_cast<std::uint32_t>(clusters - kept));
+  // Only the candidates of step 7 carry a cluster (cluster() labels every other point -1),
+  // so both passes run over their list, which is in point order.
   clusterStart_.clear();
   for (int c = 0; c <= kept; ++c) clusterStart_.push(0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t c = clusterOf_[i];
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const std::int32_t c = clusterOf_[cand[k]];
     if (c >= 0 && c < kept) ++clusterStart_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < kept; ++c) clusterStart_[static_cast<std::size_t>(c) + 1] += clusterStart_[static_cast<std::size_t>(c)];
@@ -685,10 +719,11 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   order_.resize(n);
   cursor_.clear();
   for (int c = 0; c < kept; ++c) cursor_.push(clusterStart_[static_cast<std::size_t>(c)]);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const std::uint32_t i = cand[k];
     const std::int32_t c = clusterOf_[i];
     if (c < 0 || c >= kept) continue;
-    order_[cursor_[static_cast<std::size_t>(c)]++] = static_cast<std::uint32_t>(i);
+    order_[cursor_[static_cast<std::size_t>(c)]++] = i;
   }
 
   // Step 10: the brick-top test of every cluster large enough; those that fail are kept
@@ -864,20 +899,20 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       nearTop += heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z) ? 1 : 0;
     }
     const bool all = nearTop < static_cast<std::size_t>(params_.minClusterPoints);
-    for (std::size_t k = begin; k < end; ++k) {
+    // Once one point is at a border the cluster is partial: the rest need no look.
+    for (std::size_t k = begin; k < end && !partial; ++k) {
       const std::uint32_t i = order_[k];
       if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
       const Point2f& px = colorPx_[i];
       if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
+      // The four neighbours: off the grid, or a cell outside the colour box.
       const int cell = static_cast<int>(cellOf_[i]);
       const int gx = cell % gridW_, gy = cell / gridW_;
-      const int nb[4][2] = {{gx - 1, gy}, {gx + 1, gy}, {gx, gy - 1}, {gx, gy + 1}};
-      for (const auto& q : nb) {
-        if (q[0] < 0 || q[1] < 0 || q[0] >= gridW_ || q[1] >= gridH_ ||
-            cells_[static_cast<std::size_t>(q[1]) * static_cast<std::size_t>(gridW_) + static_cast<std::size_t>(q[0])] ==
-                PointGrid::kOutside)
-          partial = true;
-      }
+      const std::int32_t* const c = cells_.data() + cell;
+      const auto w = static_cast<std::ptrdiff_t>(gridW_);
+      if (gx == 0 || c[-1] == PointGrid::kOutside || gx + 1 >= gridW_ || c[1] == PointGrid::kOutside || gy == 0 ||
+          c[-w] == PointGrid::kOutside || gy + 1 >= gridH_ || c[w] == PointGrid::kOutside)
+        partial = true;
     }
   }
 
@@ -927,14 +962,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // outline is blurred by sigma * |c.a| / c.z; each edge's quantile sits that much out.
     float blur[2] = {0, 0};
     {
-      double cx = 0, cy = 0, cz = 0;
-      for (std::size_t k = begin; k < end; ++k) {
-        const Point3f& p = points_[order_[k]];
-        cx += static_cast<double>(p.x);
-        cy += static_cast<double>(p.y);
-        cz += static_cast<double>(p.z);
-      }
-      const Point3f c{static_cast<float>(cx), static_cast<float>(cy), static_cast<float>(cz)};
+      // The sum of the cluster's points: sumX, sumY, sumZ above (the same sums in the same order).
+      const Point3f c{static_cast<float>(sumX), static_cast<float>(sumY), static_cast<float>(sumZ)};
       for (int axis = 0; axis < 2; ++axis) {
         const float au = axis == 0 ? ux : -uy, av = axis == 0 ? uy : ux;
         const float along = std::fabs(au * dot3(e1_, c) + av * dot3(e2_, c)) / c.z;

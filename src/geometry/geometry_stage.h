@@ -104,7 +104,7 @@ public:
   float noiseRmsAt1mM() const { return noiseRms_; }
   float confirmRangeM() const { return confirmRange_; }
   int frameGroundInliers() const { return frameGroundInliers_; }
-  const RoiDebug& lastRoi() const { return debug_; }
+  const RoiDebug& lastRoi() const;
   /// Whether the last verify() rejected a cluster at a top's height for being shorter (or
   /// smaller) than its brick: possibly one piece of a top cut by a plate of another colour.
   bool lastRoiHadUndersizedTop() const { return undersizedTop_; }
@@ -190,6 +190,7 @@ private:
   FixedVector<Point2f> colorPx_;           // point -> colour pixel
   FixedVector<std::uint8_t> planeLabels_;  // point -> plane index or kFree
   FixedVector<std::uint8_t> groups_;       // point -> 1 = top candidate (near some k*h), 0 = not
+  FixedVector<std::uint32_t> candidates_;  // the points of group 1, in point order
   FixedVector<float> heights_;             // point -> height above ground
   FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
   FixedVector<std::uint32_t> order_;       // points sorted by cluster, then joined pieces (2x capacity)
@@ -209,11 +210,12 @@ private:
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
-  FixedVector<std::uint8_t> groundUse_;  // point -> may be ground (not brick-coloured)
+  FixedVector<float> groundHeights_;  // heights of the points that may be ground (step 5a), in point order
   // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
   // sized to the depth width in configure()).
   std::vector<Point3f> rowPoints_;
   std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
+  std::vector<float> rowCols_;  // DepthRegistration::columnTerms of the grid being mapped
   DepthRegistration::RowOut rowOut() { return {rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()}; }
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};
@@ -237,7 +239,9 @@ private:
   bool frameGroundValid_ = false;
   int frameGroundInliers_ = 0;
 
-  RoiDebug debug_;
+  // Mutable: lastRoi() fills in the centroid's x and y on demand (centroidPending_).
+  mutable RoiDebug debug_;
+  mutable bool centroidPending_ = false;
 };
 
 }  // namespace cuboid
