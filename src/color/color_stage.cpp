@@ -150,13 +150,16 @@ void ColorStage::openTextured(FrameStats& stats) {
     const int x0 = t.bbox[0], y0 = t.bbox[1], y1 = t.bbox[3];
     const int n = t.bbox[2] - x0 + 1;
     // The region's own pixels (its runs) are 1, the small regions of its class in its box
-    // (specks too) 2; other regions in the box are left alone.
+    // (specks too) 2; other regions in the box are left alone. A row's runs are sorted and
+    // disjoint: only those from the first ending inside the box to the last starting in it.
     for (int y = y0; y <= y1; ++y) {
       std::uint8_t* r = member_.row(y) + x0;
       std::memset(r, 0, static_cast<std::size_t>(n));
       const Span<const ComponentLabeler::Run> runs = labeler_.rowRuns(y);
       const Span<const std::int32_t> ids = labeler_.rowRunIds(y);
-      for (std::size_t k = 0; k < runs.size(); ++k) {
+      const ComponentLabeler::Run* first = std::partition_point(
+          runs.begin(), runs.end(), [x0](const ComponentLabeler::Run& q) { return q.x1 < x0; });
+      for (auto k = static_cast<std::size_t>(first - runs.begin()); k < runs.size() && runs[k].x0 <= t.bbox[2]; ++k) {
         const int tag = ids[k] == t.componentId ? 1 : (ids[k] < 0 && runs[k].cls == label ? 2 : 0);
         if (tag != 0)
           std::memset(r + (runs[k].x0 - x0), tag, static_cast<std::size_t>(runs[k].x1 - runs[k].x0 + 1));
