@@ -31,7 +31,9 @@ Status ColorStage::configure(const Config& config, int width, int height) {
     return Status::error(Errc::OutOfRange, "capacities.maxCandidates = %d must be >= 1", cap.maxCandidates);
   CUBOID_TRY(table_.configure(config.classes));
   CUBOID_TRY(labeler_.configure(width, height, cap.maxComponents));
-  CUBOID_TRY(openedLabeler_.configure(width, height, cap.maxComponents));
+  // Every pixel step 3e keeps lies in a 3x3 square it keeps whole, so its runs are 3 long at
+  // least: a third of the run table.
+  CUBOID_TRY(openedLabeler_.configure(width, height, cap.maxComponents, std::min(3, width)));
   params_ = p;
   width_ = width;
   height_ = height;
@@ -220,6 +222,7 @@ void ColorStage::openTextured(FrameStats& stats) {
   const ComponentLabeler::Counts counts =
       openedLabeler_.label(opened_.view().asConst(), params_.minAreaPx, rowFirst, rowLast);
   stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));
+  if (counts.truncated) stats.add(Counter::UnopenedRegions);  // never seen: see configure()
   openedIdBase_ = static_cast<int>(labeler_.components().size());
   for (const ComponentStats& c : openedLabeler_.components()) {
     Candidate* cand = filtered_.emplace();

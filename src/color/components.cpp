@@ -25,7 +25,7 @@ float ComponentStats::orientationRad() const {
   return static_cast<float>(a);
 }
 
-Status ComponentLabeler::configure(int width, int height, int maxComponents) {
+Status ComponentLabeler::configure(int width, int height, int maxComponents, int minRunLength) {
   if (width <= 0 || height <= 0)
     return Status::error(Errc::InvalidArgument, "components: image size %dx%d must be positive", width, height);
   if (width > 32767 || height > 32767 || static_cast<long long>(width) * height > (1LL << 27))
@@ -33,10 +33,16 @@ Status ComponentLabeler::configure(int width, int height, int maxComponents) {
                          width, height);
   if (maxComponents <= 0)
     return Status::error(Errc::InvalidArgument, "capacities.maxComponents = %d must be positive", maxComponents);
+  if (minRunLength < 1 || minRunLength > width)
+    return Status::error(Errc::InvalidArgument, "components: minRunLength %d must be in 1..%d", minRunLength, width);
   width_ = width;
   height_ = height;
   maxComponents_ = maxComponents;
-  const std::size_t maxRuns = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  // Runs of at least L pixels: at most ceil(width / L) a row (runs of two labels may touch).
+  // One row's worst case (width runs) more, so that a row is extracted before it is checked.
+  const std::size_t perRow = static_cast<std::size_t>((width + minRunLength - 1) / minRunLength);
+  runCap_ = static_cast<std::int32_t>(perRow * static_cast<std::size_t>(height));
+  const std::size_t maxRuns = static_cast<std::size_t>(runCap_) + static_cast<std::size_t>(width);
   runs_.reset(new Run[maxRuns]());
   uf_.reset(new UfNode[maxRuns]());
   runComp_.reset(new std::int32_t[maxRuns]());
@@ -163,8 +169,14 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   const int last = rowLast < 0 || rowLast >= height_ ? height_ - 1 : rowLast;
   for (int y = 0; y < height_; ++y) {
     rowStart_[y] = n;
-    if (y < first || y > last) continue;  // an empty row: nothing to merge either
+    if (y < first || y > last || counts.truncated) continue;  // an empty row: nothing to merge either
     n = extractRuns(classMap.row(y), n);
+    if (n > runCap_) {
+      // Only with minRunLength > 1 and a map that breaks it: this row and the rest are empty.
+      n = rowStart_[y];
+      counts.truncated = true;
+      continue;
+    }
     if (y == first) continue;
     // Merge with the previous row: both run lists are sorted by column.
     std::int32_t p = rowStart_[y - 1];

@@ -50,11 +50,16 @@ public:
     int found = 0;    ///< connected regions (all sizes, all classes)
     int small = 0;    ///< regions below minAreaPx: no id, -1 in the map
     int dropped = 0;  ///< regions at or above minAreaPx that did not fit maxComponents
+    bool truncated = false;  ///< rows left unread: their runs broke configure()'s minRunLength
   };
 
   /// Sizes all memory. Errors: InvalidArgument for a non-positive size or maxComponents,
-  /// OutOfRange for a side over 32767 or more than 2^27 pixels.
-  Status configure(int width, int height, int maxComponents);
+  /// OutOfRange for a side over 32767 or more than 2^27 pixels. With minRunLength L > 1 the
+  /// caller promises maps whose runs are all at least L pixels long (an opened mask: L = 3),
+  /// and the run table holds ceil(width / L) runs a row instead of width; a map that breaks
+  /// the promise is not overrun: the rows from the first that would not fit count as empty
+  /// (Counts::truncated).
+  Status configure(int width, int height, int maxComponents, int minRunLength = 1);
 
   /// Labels `classMap` (configured size, else nothing happens and Counts are zero). Regions
   /// of fewer than minAreaPx pixels and regions beyond maxComponents (in raster order) get
@@ -101,6 +106,7 @@ private:
   void unite(std::int32_t a, std::int32_t b);
 
   int width_ = 0, height_ = 0, maxComponents_ = 0;
+  std::int32_t runCap_ = 0;  ///< runs the table holds for a frame (one row of slack beyond)
   std::unique_ptr<Run[]> runs_;
   std::unique_ptr<UfNode[]> uf_;
   std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none

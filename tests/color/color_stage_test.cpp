@@ -261,6 +261,7 @@ TEST(ColorStage, ABrickMergedWithSpecksOfItsColourIsFoundByOpening) {
   const Span<const Candidate> c = runOnce(stage, img, s);
   EXPECT_GE(s.get(Counter::TexturedRegions), 1u);
   EXPECT_EQ(s.get(Counter::OpenedRegions), s.get(Counter::TexturedRegions));
+  EXPECT_EQ(s.get(Counter::UnopenedRegions), 0u);  // and the opened runs fit their table (>= 3 px)
   int bricks = 0;
   for (const Candidate& q : c) {
     if (q.classId != 3 || q.areaPx < 2000) continue;

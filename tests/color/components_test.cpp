@@ -187,6 +187,39 @@ TEST(Components, ARowWindowIsTheMapWithTheOtherRowsEmpty) {
   }
 }
 
+// A labeller configured for runs of at least 3 pixels (colour step 3e's opened masks) holds
+// a third of the run table. On maps that keep the promise it finds what the full one does;
+// on one that breaks it (every pixel its own run) it stops at the row that would not fit,
+// says so, and writes nothing beyond its table (the sanitizer run checks that).
+TEST(Components, AShortRunTableForLongRunsNeverOverflows) {
+  const int w = 61, h = 23;
+  Grid g(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) g.set(x, y, static_cast<std::uint8_t>(((x / 3) + (y / 5)) % 3));  // runs of 3+
+  g.sync();
+  ComponentLabeler full, third;
+  ASSERT_TRUE(full.configure(w, h, w * h).isOk());
+  ASSERT_TRUE(third.configure(w, h, w * h, 3).isOk());
+  const ComponentLabeler::Counts a = full.label(g.img.view().asConst(), 1);
+  const ComponentLabeler::Counts b = third.label(g.img.view().asConst(), 1);
+  EXPECT_FALSE(b.truncated);
+  EXPECT_EQ(a.found, b.found);
+  ASSERT_EQ(full.components().size(), third.components().size());
+  for (std::size_t i = 0; i < full.components().size(); ++i) EXPECT_EQ(full.components()[i].areaPx, third.components()[i].areaPx);
+  Grid checker(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) checker.set(x, y, static_cast<std::uint8_t>(1 + (x + y) % 2));  // runs of 1
+  checker.sync();
+  const ComponentLabeler::Counts c = third.label(checker.img.view().asConst(), 1);
+  EXPECT_TRUE(c.truncated);
+  int rowsRead = 0;
+  for (int y = 0; y < h; ++y) rowsRead += third.rowRuns(y).empty() ? 0 : 1;
+  EXPECT_GT(rowsRead, 0);
+  EXPECT_LT(rowsRead, h);
+  EXPECT_EQ(third.components().size(), static_cast<std::size_t>(c.found));
+  EXPECT_FALSE(third.configure(w, h, 10, 0).isOk());
+}
+
 TEST(Components, FullFrameBlobAndEdgeCases) {
   Grid full(64, 48);
   std::fill(full.cls.begin(), full.cls.end(), 2);

@@ -50,6 +50,7 @@ TEST(ColorRealData, CandidatesAreWellFormedOnEveryFrame) {
       Span<const Candidate> c;
       // Real frames too: not one allocation.
       EXPECT_EQ(test::countAllocations([&] { c = stage.process(f, stats); }), 0u) << path;
+      EXPECT_EQ(stats.get(Counter::UnopenedRegions), 0u) << path;  // step 3e's runs fit its table
       for (std::size_t k = 0; k < c.size(); ++k) {
         const Candidate& q = c[k];
         EXPECT_GE(q.areaPx, cfg.color.minAreaPx);
