@@ -147,10 +147,13 @@ void ColorStage::openTextured(FrameStats& stats) {
   // (grass blades vanish; what is left of other textures is mostly a loose blob).
   // Both are separable, 3 in a row then 3 in a column, in byte loops the compiler turns
   // into vector code: spread_ holds the row step, eroded_ the erosion.
+  int rowFirst = height_, rowLast = -1;  // the rows the boxes span, all that opened_ may hold
   for (const Textured& t : textured_) {
     const auto label = static_cast<std::uint8_t>(t.classId + 1);
     const int x0 = t.bbox[0], y0 = t.bbox[1], y1 = t.bbox[3];
     const int n = t.bbox[2] - x0 + 1;
+    rowFirst = std::min(rowFirst, y0);
+    rowLast = std::max(rowLast, y1);
     // The region's own pixels (its runs) are 1, the small regions of its class in its box
     // (specks too) 2; other regions in the box are left alone. A row's runs are sorted and
     // disjoint: only those from the first ending inside the box to the last starting in it.
@@ -214,11 +217,6 @@ void ColorStage::openTextured(FrameStats& stats) {
     }
   }
   stats.add(Counter::OpenedRegions, static_cast<std::uint32_t>(textured_.size()));
-  int rowFirst = height_, rowLast = -1;
-  for (const Textured& t : textured_) {
-    rowFirst = std::min(rowFirst, t.bbox[1]);
-    rowLast = std::max(rowLast, t.bbox[3]);
-  }
   const ComponentLabeler::Counts counts =
       openedLabeler_.label(opened_.view().asConst(), params_.minAreaPx, rowFirst, rowLast);
   stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));

@@ -883,6 +883,15 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const float kh = static_cast<float>(level) * dims.heightM;
   const float medSpread = params_.noiseSigmas * sigma / std::sqrt(static_cast<float>(count));  // white part
   const float medNoise = medSpread + 0.25f * sigma;
+  // Steps 10a, 10c and 10d judge the top by its points near the top's height (within half
+  // the height tolerance and their own noise below the median), or by all of them where
+  // fewer than minClusterPoints are.
+  const float nearTopH = medianH - 0.5f * params_.heightToleranceM;
+  auto nearTop = [&](std::uint32_t i) { return heights_[i] >= nearTopH - sigmaAt(points_[i].z); };
+  std::size_t nearTopCount = 0;
+  for (std::size_t k = begin; k < end; ++k) nearTopCount += nearTop(order_[k]) ? 1 : 0;
+  const bool allPoints = nearTopCount < static_cast<std::size_t>(params_.minClusterPoints);
+  auto ofTop = [&](std::uint32_t i) { return allPoints || nearTop(i); };
 
   // Step 10a: a top cut by the ROI or image border is not fully seen; its rectangle and
   // centre would drift, so it is rejected (the detector reports it as a region). Only the
@@ -893,16 +902,10 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     const float margin = static_cast<float>(params_.edgeMarginPx);
     const float cw = static_cast<float>(calib.color.width - 1) - margin;
     const float ch = static_cast<float>(calib.color.height - 1) - margin;
-    std::size_t nearTop = 0;
-    for (std::size_t k = begin; k < end; ++k) {
-      const std::uint32_t i = order_[k];
-      nearTop += heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z) ? 1 : 0;
-    }
-    const bool all = nearTop < static_cast<std::size_t>(params_.minClusterPoints);
     // Once one point is at a border the cluster is partial: the rest need no look.
     for (std::size_t k = begin; k < end && !partial; ++k) {
       const std::uint32_t i = order_[k];
-      if (!all && heights_[i] < medianH - 0.5f * params_.heightToleranceM - sigmaAt(points_[i].z)) continue;
+      if (!ofTop(i)) continue;
       const Point2f& px = colorPx_[i];
       if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
       // The four neighbours: off the grid, or a cell outside the colour box.
@@ -929,15 +932,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = order_[k];
     const Point3f& p = points_[i];
-    if (heights_[i] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(p.z))
-      flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
-  }
-  if (flat_.size() < static_cast<std::size_t>(params_.minClusterPoints)) {
-    flat_.clear();
-    for (std::size_t k = begin; k < end; ++k) {
-      const Point3f& p = points_[order_[k]];
-      flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
-    }
+    if (ofTop(i)) flat_.push(Point2f{dot3(e1_, p), dot3(e2_, p)});
   }
   const std::size_t fn = flat_.size();
   // convexHull sorts flat_ in place; the quantiles below do not need the original order.
@@ -1248,17 +1243,8 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // the fit by 57-84 degrees.
   {
     ScatterSum sum;
-    std::size_t nearTop = 0;
     for (std::size_t k = begin; k < end; ++k) {
-      const Point3f& p = points_[order_[k]];
-      if (heights_[order_[k]] >= medianH - 0.5f * params_.heightToleranceM - sigmaAt(p.z)) {
-        sum.add(p);
-        ++nearTop;
-      }
-    }
-    if (nearTop < static_cast<std::size_t>(params_.minClusterPoints)) {
-      sum = ScatterSum{};
-      for (std::size_t k = begin; k < end; ++k) sum.add(points_[order_[k]]);
+      if (ofTop(order_[k])) sum.add(points_[order_[k]]);
     }
     Plane top;
     // Only where the noise is small against the face: otherwise the anisotropic noise

@@ -29,12 +29,18 @@ struct RoiRun {
 };
 
 // Renders the scene and verifies the colour box `roi` with the class `classId`.
+// groundLabel: with the class map, a label given to every pixel of no class (ground that
+// reads as a brick's colour).
 RoiRun runRoi(const SynthScene& scene, int classId, const int roi[4], bool useClassMap = false,
-              const Config& config = Config::defaults()) {
+              const Config& config = Config::defaults(), std::uint8_t groundLabel = 0) {
   Image<std::uint16_t> depth;
   scene.renderDepth(depth);
   Image<std::uint8_t> classMap;
   if (useClassMap) scene.renderClassMap(classMap);
+  for (int y = 0; groundLabel != 0 && y < classMap.height(); ++y) {
+    std::uint8_t* row = classMap.row(y);
+    for (int x = 0; x < classMap.width(); ++x) row[x] = row[x] == 0 ? groundLabel : row[x];
+  }
   GeometryStage stage;
   const Status st = stage.configure(config, scene.calib);
   EXPECT_TRUE(st.isOk()) << st.message();
@@ -1005,36 +1011,18 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
     scene.seed = static_cast<std::uint64_t>(1200 + k);
     if (!fullyInColour(scene, 0)) continue;
     ++placed;
-    Image<std::uint16_t> depth;
-    scene.renderDepth(depth);
-    Image<std::uint8_t> classMap;
-    scene.renderClassMap(classMap);
     const auto label = static_cast<std::uint8_t>(brick.classId + 1);
-    for (int y = 0; y < classMap.height(); ++y) {
-      std::uint8_t* row = classMap.row(y);
-      for (int x = 0; x < classMap.width(); ++x) row[x] = row[x] == 0 ? label : row[x];
-    }
     int roi[4];
     scene.colorRoi(0, roi);
     for (int pass = 0; pass < 2; ++pass) {
-      GeometryStage stage;
-      ASSERT_TRUE(stage.configure(pass == 0 ? Config::defaults() : noColour, scene.calib).isOk());
-      FrameStats stats;
-      FixedVector<Detection> out(8);
-      stage.beginFrame(depth.view().asConst(), stats);
-      RoiRequest req;
-      req.classId = brick.classId;
-      std::copy(roi, roi + 4, req.colorRoi);
-      req.classMap = classMap.view().asConst();
-      stage.verify(req, depth.view().asConst(), out, stats);
+      const RoiRun run = runRoi(scene, brick.classId, roi, true, pass == 0 ? Config::defaults() : noColour, label);
       float best = 1e9f;
-      for (const Detection& d : out) best = std::min(best, distance(d.centerM, scene.topCenter(0)));
+      for (const Detection& d : run.detections) best = std::min(best, distance(d.centerM, scene.topCenter(0)));
       if (best < 0.06f) ++(pass == 0 ? near : nearWithoutColour);
       if (pass == 0) {
-        EXPECT_LE(out.size(), 1u) << "k " << k;
-        const RoiDebug& dbg = stage.lastRoi();
-        for (int c = 0; c < dbg.clustersTested && c < RoiDebug::kMaxClusters; ++c)
-          EXPECT_EQ(dbg.colorFit[c].inside, 0) << "a colour fit was used, k " << k;
+        EXPECT_LE(run.detections.size(), 1u) << "k " << k;
+        for (int c = 0; c < run.debug.clustersTested && c < RoiDebug::kMaxClusters; ++c)
+          EXPECT_EQ(run.debug.colorFit[c].inside, 0) << "a colour fit was used, k " << k;
       }
     }
   }
