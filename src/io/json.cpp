@@ -2,6 +2,7 @@
 // JSON reader (recursive descent, bounded) and locale-free number/string writers.
 #include "io/json.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdarg>
@@ -537,17 +538,27 @@ std::size_t writeNull(char* buf, std::size_t size) {
 
 std::size_t formatNumber(char* buf, std::size_t size, double v) {
   if (!std::isfinite(v)) return writeNull(buf, size);
-  // Fewest significant digits that read back as the same double, in %g style (fixed for
-  // exponents -5 < e < p, so 0.0003 stays "0.0003" rather than "3e-04"). 17 digits always
-  // suffice for IEEE binary64. std::to_chars/from_chars ignore the locale, unlike printf/strtod,
-  // and are exact, so every platform writes the same text.
+  // Fewest significant digits that read back as the same double (17 always suffice for IEEE
+  // binary64), found in scientific form. The text is then written without an exponent when
+  // the decimal exponent e is in -5 < e < 17, so 640 stays "640" and 0.0003 "0.0003" (%g
+  // would write "6.4e+02": valid JSON, but not what a reader of an integer field expects).
+  // std::to_chars/from_chars ignore the locale, unlike printf/strtod, and are exact, so every
+  // platform writes the same text.
   char tmp[kMaxNumberChars];
   for (int precision = 1; precision <= 17; ++precision) {
-    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, precision);
+    auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::scientific, precision - 1);
     if (r.ec != std::errc()) return 0;
     double back = 0;
     const auto b = std::from_chars(tmp, r.ptr, back);
     if (b.ec != std::errc() || back != v) continue;
+    const char* e = std::find(tmp, r.ptr, 'e');
+    int exponent = 0;
+    if (e != r.ptr) std::from_chars(e + (e[1] == '+' ? 2 : 1), r.ptr, exponent);
+    if (exponent > -5 && exponent < 17) {
+      const int decimals = std::max(0, precision - 1 - exponent);
+      r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, decimals);
+      if (r.ec != std::errc()) return 0;
+    }
     const auto n = static_cast<std::size_t>(r.ptr - tmp);
     if (n > size) return 0;
     std::memcpy(buf, tmp, n);

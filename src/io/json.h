@@ -106,8 +106,9 @@ private:
 /// Longest text formatNumber() writes (a shortest round-trip double, or "null").
 constexpr std::size_t kMaxNumberChars = 32;
 
-/// Writes `v` in %g style with the fewest significant digits (1..17) that parse back to exactly
-/// the same double, without the locale (std::to_chars), e.g. 0.001 -> "0.001", 423.5 -> "423.5",
+/// Writes `v` with the fewest significant digits (1..17) that parse back to exactly the same
+/// double, without the locale (std::to_chars); without an exponent for decimal exponents
+/// -5 < e < 17, e.g. 0.001 -> "0.001", 423.5 -> "423.5", 640 -> "640", 10 -> "10",
 /// 0.0003 -> "0.0003", 1e-7 -> "1e-07", 1e20 -> "1e+20", -0.0 -> "-0".
 /// Non-finite values are written as "null" (JSON has no NaN). Returns the length (no NUL),
 /// or 0 if `size` is too small. Does not allocate.

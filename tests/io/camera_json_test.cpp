@@ -138,6 +138,9 @@ TEST(CameraJson, WriterOutputIsReadable) {
   const std::string w = writeCameraJson(c);
   EXPECT_NE(w.find("\"depth_scale\": 0.001,"), std::string::npos) << w;
   EXPECT_NE(w.find("\"fx\": 423.5"), std::string::npos) << w;
+  // Image sizes are integers in the text too (not "6.4e+02", which %g would write).
+  EXPECT_NE(w.find("\"width\": 640, \"height\": 360"), std::string::npos) << w;
+  EXPECT_NE(w.find("\"width\": 848, \"height\": 480"), std::string::npos) << w;
   EXPECT_NE(w.find("\"translation\": [0.0149, 0.0003, 0.0002]"), std::string::npos) << w;
 }
 

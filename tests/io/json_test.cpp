@@ -141,6 +141,19 @@ TEST(Json, FormatNumberIsShortestAndRoundTrips) {
   EXPECT_EQ(fmt(423.5), "423.5");
   EXPECT_EQ(fmt(0), "0");
   EXPECT_EQ(fmt(848), "848");
+  // Integers with trailing zeros: %g with the fewest digits would write "6.4e+02", "1e+01".
+  EXPECT_EQ(fmt(640), "640");
+  EXPECT_EQ(fmt(480), "480");
+  EXPECT_EQ(fmt(10), "10");
+  EXPECT_EQ(fmt(-1200), "-1200");
+  EXPECT_EQ(fmt(1e16), "10000000000000000");
+  EXPECT_EQ(fmt(1e17), "1e+17");
+  EXPECT_EQ(fmt(1e20), "1e+20");
+  EXPECT_EQ(fmt(0.0003), "0.0003");
+  EXPECT_EQ(fmt(0.00001), "1e-05");
+  EXPECT_EQ(fmt(5e-06), "5e-06");
+  EXPECT_EQ(fmt(-0.0), "-0");
+  EXPECT_EQ(fmt(-0.000123456789012345), "-0.000123456789012345");
   EXPECT_EQ(fmt(0.1 + 0.2), "0.30000000000000004");
   EXPECT_EQ(fmt(std::nan("")), "null");
   EXPECT_EQ(fmt(-std::numeric_limits<double>::infinity()), "null");

@@ -87,6 +87,12 @@ TEST(TruthJsonl, WriterMatchesTheDocumentedShape) {
   f.bricks.push_back({"red", {0.12, 0.30, 2.41}, true});
   EXPECT_EQ(writeTruthLine(f),
             "{\"frame\": 0, \"bricks\": [{\"color\": \"red\", \"center\": [0.12, 0.3, 2.41], \"visible\": true}]}\n");
+  // Frame numbers with trailing zeros are written as integers ("1e+01" was written for 10).
+  for (const std::uint32_t n : {10u, 20u, 100u, 1200u, 4000000000u}) {
+    f.frame = n;
+    f.bricks.clear();
+    EXPECT_EQ(writeTruthLine(f), "{\"frame\": " + std::to_string(n) + ", \"bricks\": []}\n");
+  }
 }
 
 }  // namespace
