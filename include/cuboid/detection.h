@@ -37,6 +37,7 @@ enum class Counter : int {
   RejectedArea,           ///< clusters whose outline does not fit the class's L x W
   RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
+  RejectedHidden,         ///< colour-fitted tops mostly covered by other colours in the image
   SplitClusters,          ///< oversized clusters split into touching same-colour bricks
   LevelSplitClusters,     ///< clusters over two stack levels tested level by level
   RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)

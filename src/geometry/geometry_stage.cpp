@@ -22,6 +22,12 @@ constexpr float kMinFitAgreement = 0.35f;
 // nothing holds the fit, which wanders within its reach. On the synthetic sets a true top's
 // band held at most 0.83 of the class (two touching bricks of one colour).
 constexpr float kMaxFitSpill = 0.9f;
+// Step 10h: a colour-fitted top is rejected when more than this share of its top face's
+// pixels are of another class. Of the 2,352 tops output on the 42 synthetic sets, the 33 over
+// 0.2 were 29 tops partly hidden by another brick (17 of them over 0.4), two placed 23-24 cm
+// off (0.28, 0.42) and two 6 cm off (0.29); no fully visible top placed within 5 cm had
+// over 0.2.
+constexpr float kMaxTopHidden = 0.4f;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
@@ -1312,6 +1318,21 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
     return false;
+  }
+  // Step 10h: the colour fit's top must be seen. Pixels of another class count nothing in
+  // the fit (a brick in front may hide part of this one), so where a brick of another
+  // colour touches or hides this one the fit may slide or turn onto it: a green top was
+  // turned across its blue neighbour, another was posed behind two bricks over the few
+  // green pixels they left. A top face whose image is mostly another colour is not seen
+  // well enough to be confirmed (it stays a region; from another view it may be).
+  if (colorFitted) {
+    const TopCover cover = SilhouetteFit::topCover(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1),
+                                                   brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad});
+    if (static_cast<float>(cover.other) > kMaxTopHidden * static_cast<float>(cover.pixels)) {
+      stats.add(Counter::RejectedHidden);
+      verdict(ClusterVerdict::Hidden);
+      return false;
+    }
   }
   // The silhouette centre, and the colour fit's, lie at the class's top height (that is
   // where the box was posed; the measured median there is pulled down by the side faces in

@@ -42,7 +42,7 @@ const char* roiOutcomeName(RoiOutcome o);
 enum class GroundSource { None, Roi, Frame };
 
 /// Why a cluster was not accepted (for tests and debugging; the counters say the same).
-enum class ClusterVerdict { Accepted, Partial, Height, Size, Area, Tilt, Dropped, Range };
+enum class ClusterVerdict { Accepted, Partial, Height, Size, Area, Tilt, Hidden, Dropped, Range };
 
 /// Inspection data of the last verify() call (fixed size, overwritten every call).
 struct RoiDebug {

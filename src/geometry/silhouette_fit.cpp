@@ -591,6 +591,39 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   return true;
 }
 
+TopCover SilhouetteFit::topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
+                                 std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose) {
+  TopCover out;
+  Point2f corners[8];
+  if (map.empty() || projectCorners(reg, box, pose, 0.0f, corners) != 8) return out;
+  const Point2f* top = corners + 4;  // the top rectangle's corners, in order round it
+  float vLo = top[0].y, vHi = top[0].y, uLo = top[0].x, uHi = top[0].x;
+  for (int i = 1; i < 4; ++i) {
+    vLo = std::min(vLo, top[i].y);
+    vHi = std::max(vHi, top[i].y);
+    uLo = std::min(uLo, top[i].x);
+    uHi = std::max(uHi, top[i].x);
+  }
+  const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+  if (y1 < y0) return out;
+  // A grid of at most about 48 rows and 64 columns: the shares are what is used.
+  const int rowStep = std::max(1, (y1 - y0 + 1) / 48);
+  const int colStep = std::max(1, ceilToInt(uHi - uLo + 1) / 64);
+  for (int y = y0; y <= y1; y += rowStep) {
+    int first = 0, last = -1;
+    rowSpan(top, 4, y, &first, &last);
+    const std::uint8_t* m = map.row(y);
+    for (int x = std::max(0, first); x <= std::min(map.width - 1, last); x += colStep) {
+      ++out.pixels;
+      if (m[x] == label)
+        ++out.matched;
+      else if (m[x] != 0)
+        ++out.other;
+    }
+  }
+  return out;
+}
+
 PairBand SilhouetteFit::pairBand(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
                                  std::uint8_t label, const BoxOnPlane& box, const BoxPose& a, const BoxPose& b,
                                  int bandPx) {

@@ -46,6 +46,15 @@ struct PairBand {
   int unexplained = 0;
 };
 
+/// The pixels of a box's top face in the colour image (pixel centres inside its projected
+/// rectangle, read on a grid of at most about 48 x 64): how many, and how many are of the
+/// class or of another class.
+struct TopCover {
+  int pixels = 0;
+  int matched = 0;
+  int other = 0;
+};
+
 /// Poses a box so that its image (the convex hull of its eight projected corners) matches
 /// the pixels of one class. Far away a top's outline in depth is good to several
 /// centimetres (the noise is 6-9 cm a point at 5 m), its colour pixels to about one.
@@ -82,6 +91,10 @@ public:
   /// (counter-clockwise, up to 8 vertices); its size.
   static std::size_t silhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
                                 Point2f hull[9]);
+
+  /// The top face of `box` at `pose` against the mask (see TopCover). Reads only `map`.
+  static TopCover topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
+                           const BoxOnPlane& box, const BoxPose& pose);
 
   /// The bands (bandPx wide) of the silhouettes of `box` at poses a and b, and their
   /// pixels of `label` that neither silhouette covers. Reads only pixels of `map`.

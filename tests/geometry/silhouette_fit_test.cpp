@@ -231,6 +231,35 @@ TEST(SilhouetteFit, ABrickOfAnotherColourInFrontDoesNotPushThePose) {
   }
 }
 
+// topCover() reads the top face only: at the pose a green brick was drawn from, all of its top
+// is the class; turned across it onto a blue brick beside it, a third of it is blue.
+TEST(SilhouetteFit, TopCoverCountsTheTopFacePixelsByClass) {
+  FitRig s;
+  const float pitch = 0.6f, height = 2.5f;
+  const BoxOnPlane box = brickOnGround(height, pitch, 0.6f, 0.2f);
+  const BoxPose truth = poseOnAxis(height, pitch, 0.0f);
+  const BoxPose beside{truth.a, truth.b + 0.2f, 0.0f};
+  for (int y = 0; y < s.mask.height(); ++y)
+    for (int x = 0; x < s.mask.width(); ++x) s.mask.at(x, y) = 0;
+  paint(s.reg, box, beside, 2, s.mask);
+  paint(s.reg, box, truth, kLabel, s.mask);
+  const TopCover at = SilhouetteFit::topCover(s.reg, s.mask.view().asConst(), kLabel, box, truth);
+  ASSERT_GT(at.pixels, 500);  // 0.6 x 0.2 m at ~4 m along the ray: several thousand pixels, read on a grid
+  EXPECT_EQ(at.other, 0);
+  EXPECT_GT(at.matched, at.pixels * 97 / 100);  // the top's own edge pixels may fall outside the painted hull
+  const BoxPose turned{truth.a, truth.b + 0.1f, 1.5707963f};
+  const TopCover across = SilhouetteFit::topCover(s.reg, s.mask.view().asConst(), kLabel, box, turned);
+  ASSERT_GT(across.pixels, 500);
+  const float other = static_cast<float>(across.other) / static_cast<float>(across.pixels);
+  const float matched = static_cast<float>(across.matched) / static_cast<float>(across.pixels);
+  EXPECT_GT(other, 0.25f);
+  EXPECT_LT(other, 0.5f);
+  EXPECT_GT(matched, 0.25f);
+  EXPECT_LT(matched + other, 0.9f);  // the rest lies on the ground
+  // Without a mask nothing is counted.
+  EXPECT_EQ(SilhouetteFit::topCover(s.reg, ImageView<const std::uint8_t>(), kLabel, box, truth).pixels, 0);
+}
+
 // No pixel of the class: the fit stays within its reach and says so by its agreement.
 TEST(SilhouetteFit, AnEmptyMaskGivesNoAgreementAndStaysInReach) {
   FitRig s;
