@@ -38,6 +38,7 @@ enum class Counter : int {
   RejectedPartial,        ///< clusters cut by the ROI or image border (top not fully seen)
   RejectedTilt,           ///< clusters whose surface is not parallel to the ground
   RejectedHidden,         ///< colour-fitted tops mostly covered by other colours in the image
+  RejectedSpill,          ///< colour-fitted tops whose colour runs on around them (a larger object)
   SplitClusters,          ///< oversized clusters split into touching same-colour bricks
   LevelSplitClusters,     ///< clusters over two stack levels tested level by level
   RejectedRange,          ///< clusters beyond geometry.maxConfirmRangeM (left as regions)

@@ -32,6 +32,7 @@ const char* counterName(Counter c) {
     case Counter::RejectedPartial: return "rejected_partial";
     case Counter::RejectedTilt: return "rejected_tilt";
     case Counter::RejectedHidden: return "rejected_hidden";
+    case Counter::RejectedSpill: return "rejected_spill";
     case Counter::SplitClusters: return "split_clusters";
     case Counter::LevelSplitClusters: return "level_split_clusters";
     case Counter::RejectedRange: return "rejected_range";

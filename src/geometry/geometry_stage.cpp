@@ -28,6 +28,13 @@ constexpr float kMaxFitSpill = 0.9f;
 // off (0.28, 0.42) and two 6 cm off (0.29); no fully visible top placed within 5 cm had
 // over 0.2.
 constexpr float kMaxTopHidden = 0.4f;
+// Step 10i: a colour-fitted first-level top is dropped when more than this share of the band
+// (kUnexplainedBandPx wide) around its silhouette is its class and explained by no other top.
+// On the 42 synthetic sets and 20 fresh ones, of 2,132 tops of bricks within 6 m two had
+// over 0.25 (0.27, 0.31); the wrong-size boxes passed as bricks had 0.25-0.31 (0.25 m cubes)
+// and 0.47-0.50 (0.45 x 0.3 x 0.12 m boxes), two red bricks taken as one 0.48-0.50.
+constexpr float kMaxUnexplainedSpill = 0.3f;
+constexpr int kUnexplainedBandPx = 3;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
@@ -146,6 +153,10 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   clusterOf_.init(roiCap);
   order_.init(2 * roiCap);  // the clusters, then room for one joined pair (step 10f)
   pieces_.init(static_cast<std::size_t>(maxClusters_));
+  // A cluster puts out at most two tops (a colour pair, step 10c'').
+  tops_.init(2 * static_cast<std::size_t>(maxClusters_));
+  otherBoxes_.init(2 * static_cast<std::size_t>(maxClusters_));
+  otherPoses_.init(2 * static_cast<std::size_t>(maxClusters_));
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
   cursor_.init(static_cast<std::size_t>(maxClusters_));
   flat_.init(roiCap);
@@ -736,6 +747,8 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // as possible pieces of a top cut by a plate (step 10f).
   bool confirmed = false;
   pieces_.clear();
+  tops_.clear();
+  const std::size_t outBegin = out.size();
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
     if (e - b < static_cast<std::size_t>(params_.minClusterPoints)) continue;
@@ -743,7 +756,49 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
       pieces_.push(Piece{static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e), c, {0, 0}, {0, 0}, {0, 0}, 0});
   }
   if (pieces_.size() >= 2) joinPieces(request, dims, n, out, stats, &confirmed);
+  if (confirmed) dropUnexplained(request, outBegin, out, stats, &confirmed);
   return confirmed ? RoiOutcome::Confirmed : RoiOutcome::Rejected;
+}
+
+void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBegin, FixedVector<Detection>& out,
+                                    FrameStats& stats, bool* confirmed) {
+  // Step 10i: where one brick's box is posed on the colour mask (step 10g), the colour should
+  // end where the box does. Pixels of the class in the band around its silhouette that no
+  // other top of the ROI explains (their silhouettes, grown by the band) say the object is
+  // larger than one brick: a 0.45 x 0.3 x 0.12 m box, a 0.25 m cube, or two red bricks side
+  // by side (0.4 x 0.3 m) taken as one top at their seam, 6-9 cm from either. Such a top is
+  // not confirmed. Judged once every top of the ROI is known, so a neighbour found later
+  // explains its side too.
+  const auto label = static_cast<std::uint8_t>(request.classId + 1);
+  bool any = false;
+  for (std::size_t t = 0; t < tops_.size(); ++t) {
+    if (!tops_[t].judged) continue;
+    otherBoxes_.clear();
+    otherPoses_.clear();
+    for (std::size_t o = 0; o < tops_.size(); ++o) {
+      if (o == t) continue;
+      otherBoxes_.push(tops_[o].box);
+      otherPoses_.push(tops_[o].pose);
+    }
+    const PairBand b =
+        SilhouetteFit::bandUnexplained(reg_, request.classMap, label, tops_[t].box, tops_[t].pose, otherBoxes_.data(),
+                                       otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx);
+    tops_[t].dropped = static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band);
+    any = any || tops_[t].dropped;
+  }
+  if (!any) return;
+  // Compacts out[outBegin..] in order (tops_ lists them by index, ascending).
+  std::size_t w = outBegin, t = 0;
+  for (std::size_t i = outBegin; i < out.size(); ++i) {
+    while (t < tops_.size() && tops_[t].index < i) ++t;
+    if (t < tops_.size() && tops_[t].index == i && tops_[t].dropped) {
+      stats.add(Counter::RejectedSpill);
+      continue;
+    }
+    out[w++] = out[i];
+  }
+  out.truncate(w);
+  *confirmed = w > outBegin;
 }
 
 void GeometryStage::joinPieces(const RoiRequest& request, const ClassDims& dims, std::size_t n,
@@ -1347,7 +1402,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   det.score = clamp01(1.0f - (eL + eW + eH) / 3.0f);
   verdict(ClusterVerdict::Accepted);
   *confirmed = true;
-  if (!out.push(det)) stats.add(Counter::DroppedDetections);
+  if (!out.push(det)) {
+    stats.add(Counter::DroppedDetections);
+  } else {
+    tops_.push(TopBox{brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad}, colorFitted && level == 1, false,
+                      static_cast<std::uint32_t>(out.size() - 1)});
+  }
   return true;
 }
 
@@ -1410,7 +1470,12 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
       // The fit's agreement stands for the size match the depth outline could not give.
       det.score = clamp01(0.5f * (score[k].agreement() + 1.0f - static_cast<float>(bands.unexplained) /
                                                                   static_cast<float>(bands.band)));
-      if (!out.push(det)) stats.add(Counter::DroppedDetections);
+      if (!out.push(det)) {
+        stats.add(Counter::DroppedDetections);
+      } else {
+        // A colour pair explains its own band already (kMaxPairUnexplained): not judged again.
+        tops_.push(TopBox{box, pose[k], false, false, static_cast<std::uint32_t>(out.size() - 1)});
+      }
     }
     *confirmed = true;
     return true;

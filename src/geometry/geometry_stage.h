@@ -135,6 +135,10 @@ private:
   // Step 10f: clusters that failed on their own, tested in pairs as the two pieces of a top
   // cut by a plate of another colour (geometry.maxPlateGapM).
   struct Piece;
+  // Step 10i (see there): drops the ROI's tops (out[outBegin..]) whose colour runs on around
+  // them; *confirmed says whether any top is left.
+  void dropUnexplained(const RoiRequest& request, std::size_t outBegin, FixedVector<Detection>& out,
+                       FrameStats& stats, bool* confirmed);
   void joinPieces(const RoiRequest& request, const ClassDims& dims, std::size_t n, FixedVector<Detection>& out,
                   FrameStats& stats, bool* confirmed);
   // Whether the ROI's other points between pieces a and b are mostly at their top's height
@@ -206,6 +210,18 @@ private:
     float meanH;    // mean height of its points
   };
   FixedVector<Piece> pieces_;
+  // Every top the current ROI put out: its box and pose, whether step 10i judges it (a
+  // colour-fitted first-level top), and its index in `out`.
+  struct TopBox {
+    BoxOnPlane box;
+    BoxPose pose;
+    bool judged;
+    bool dropped;
+    std::uint32_t index;
+  };
+  FixedVector<TopBox> tops_;
+  FixedVector<BoxOnPlane> otherBoxes_;
+  FixedVector<BoxPose> otherPoses_;
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;

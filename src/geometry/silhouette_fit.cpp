@@ -624,6 +624,66 @@ TopCover SilhouetteFit::topCover(const DepthRegistration& reg, const ImageView<c
   return out;
 }
 
+namespace {
+// A convex polygon dilated by a square of half-side d: the hull of its vertices moved by
+// +-d in x and y (up to 9 vertices in, 37 out).
+std::size_t dilateHull(const Point2f* hull, std::size_t n, float d, Point2f grown[37]) {
+  Point2f moved[36];
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k)
+      moved[4 * i + static_cast<std::size_t>(k)] =
+          Point2f{hull[i].x + ((k & 1) != 0 ? d : -d), hull[i].y + ((k & 2) != 0 ? d : -d)};
+  return convexHull(Span<Point2f>(moved, 4 * n), Span<Point2f>(grown, 4 * n + 1));
+}
+}  // namespace
+
+PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
+                                        std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
+                                        const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx) {
+  PairBand out;
+  Point2f hull[9], grown[37];
+  const std::size_t n = silhouette(reg, box, pose, hull);
+  if (n < 3 || map.empty() || count > kMaxExplaining) return out;
+  const float d = static_cast<float>(bandPx);
+  const std::size_t gn = dilateHull(hull, n, d, grown);
+  if (gn < 3) return out;
+  // The others' silhouettes, dilated by the band too: a brick touching this one covers the
+  // band along their common side.
+  Point2f other[kMaxExplaining][37];
+  std::size_t on[kMaxExplaining] = {};
+  std::size_t others = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    Point2f h[9];
+    const std::size_t hn = silhouette(reg, boxes[i], poses[i], h);
+    if (hn < 3) continue;
+    on[others] = dilateHull(h, hn, d, other[others]);
+    if (on[others] >= 3) ++others;
+  }
+  float vLo = grown[0].y, vHi = grown[0].y;
+  for (std::size_t i = 1; i < gn; ++i) {
+    vLo = std::min(vLo, grown[i].y);
+    vHi = std::max(vHi, grown[i].y);
+  }
+  const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+  for (int y = y0; y <= y1; ++y) {
+    int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
+    rowSpan(grown, gn, y, &g0, &g1);
+    rowSpan(hull, n, y, &h0, &h1);
+    int o0[kMaxExplaining], o1[kMaxExplaining];
+    for (std::size_t k = 0; k < others; ++k) rowSpan(other[k], on[k], y, &o0[k], &o1[k]);
+    const std::uint8_t* m = map.row(y);
+    for (int x = std::max(0, g0); x <= std::min(map.width - 1, g1); ++x) {
+      if (x >= h0 && x <= h1) continue;
+      ++out.band;
+      if (m[x] != label) continue;
+      bool covered = false;
+      for (std::size_t k = 0; k < others && !covered; ++k) covered = x >= o0[k] && x <= o1[k];
+      if (!covered) ++out.unexplained;
+    }
+  }
+  return out;
+}
+
 PairBand SilhouetteFit::pairBand(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
                                  std::uint8_t label, const BoxOnPlane& box, const BoxPose& a, const BoxPose& b,
                                  int bandPx) {

@@ -96,6 +96,15 @@ public:
   static TopCover topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
                            const BoxOnPlane& box, const BoxPose& pose);
 
+  /// The band (bandPx wide) of the silhouette of `box` at `pose`, and its pixels of `label`
+  /// that no other silhouette, dilated by the same band, covers: those of `boxes[i]` at
+  /// `poses[i]`, i < count (the other tops found beside this one). With more than
+  /// kMaxExplaining others, `unexplained` is 0 (nothing is judged). Reads only `map`.
+  static constexpr std::size_t kMaxExplaining = 16;
+  static PairBand bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
+                                  std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
+                                  const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx);
+
   /// The bands (bandPx wide) of the silhouettes of `box` at poses a and b, and their
   /// pixels of `label` that neither silhouette covers. Reads only pixels of `map`.
   static PairBand pairBand(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,

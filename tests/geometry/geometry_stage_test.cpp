@@ -1032,6 +1032,38 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
   std::printf("[ class ground ] %d bricks: %d within 6 cm (%d with no colour fit)\n", placed, near, nearWithoutColour);
 }
 
+// Step 10i: two red bricks side by side make a 0.4 x 0.3 m block of their colour, which far
+// away passed as one red top at their seam (6-9 cm from either brick: `far` and `hard`).
+// Around such a top the colour runs on where no other top explains it, so it is not
+// confirmed: every top put out here is one of the two bricks.
+TEST(GeometryStage, TwoRedBricksSideBySideAreNotOneTopAtTheirSeam) {
+  int placed = 0, found = 0, seam = 0, spill = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox first, second;
+    first.yawRad = second.yawRad = -0.8f + 0.2f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(2.9f + 0.06f * static_cast<float>(k), 0.6f, first);
+    second.a = scene.boxes[0].a - 0.2f * std::sin(first.yawRad);
+    second.b = scene.boxes[0].b + 0.2f * std::cos(first.yawRad);
+    scene.boxes.push_back(second);
+    scene.seed = static_cast<std::uint64_t>(1500 + k);
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    ++placed;
+    int roi[4];
+    unionRoi(scene, 0, 1, roi);
+    const RoiRun run = runRoi(scene, 0, roi, true, Config::defaults());
+    for (const Detection& d : run.detections) {
+      const float e = std::min(distance(d.centerM, scene.topCenter(0)), distance(d.centerM, scene.topCenter(1)));
+      found += e < 0.05f ? 1 : 0;
+      seam += e < 0.05f ? 0 : 1;
+    }
+    spill += static_cast<int>(run.stats.get(Counter::RejectedSpill));
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_EQ(seam, 0);
+  std::printf("[ red pair ] %d pairs at 5-6 m: %d tops found, %d elsewhere, %d rejected by the spill\n", placed, found,
+              seam, spill);
+}
+
 // A brick stacked on one of its colour, seen from the side: the upper part of the lower
 // brick's side face lies in the first level's band and joins the top's cluster. Its median
 // is still the second level's, but a plane through all its points leaned towards that

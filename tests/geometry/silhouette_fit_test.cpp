@@ -260,6 +260,53 @@ TEST(SilhouetteFit, TopCoverCountsTheTopFacePixelsByClass) {
   EXPECT_EQ(SilhouetteFit::topCover(s.reg, ImageView<const std::uint8_t>(), kLabel, box, truth).pixels, 0);
 }
 
+// bandUnexplained(): the class in the band around a box, less what other boxes' silhouettes
+// (grown by the band) cover. A lone brick leaves its band free; a brick of the class beside
+// it fills one side until that brick is given as explaining it; a larger box of the class
+// (a 0.25 m cube under a red brick's box) fills the band all round.
+TEST(SilhouetteFit, BandUnexplainedIsTheClassAroundTheBoxThatNoOtherBoxCovers) {
+  FitRig s;
+  const float pitch = 0.6f, height = 2.5f;
+  const BoxOnPlane brick = brickOnGround(height, pitch, 0.3f, 0.2f);
+  auto clear = [&] {
+    for (int y = 0; y < s.mask.height(); ++y)
+      for (int x = 0; x < s.mask.width(); ++x) s.mask.at(x, y) = 0;
+  };
+  auto share = [](const PairBand& b) { return static_cast<float>(b.unexplained) / static_cast<float>(b.band); };
+  const BoxPose truth = poseOnAxis(height, pitch, 0.4f);
+  // Beside it along its width axis, touching.
+  const BoxPose beside{truth.a - 0.2f * std::sin(truth.yawRad), truth.b + 0.2f * std::cos(truth.yawRad), truth.yawRad};
+  clear();
+  paint(s.reg, brick, truth, kLabel, s.mask);
+  const PairBand alone =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  ASSERT_GT(alone.band, 100);
+  EXPECT_LT(share(alone), 0.05f);
+  paint(s.reg, brick, beside, kLabel, s.mask);
+  const PairBand pair =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  EXPECT_GT(share(pair), 0.15f);
+  const PairBand explained =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, &brick, &beside, 1, 3);
+  EXPECT_EQ(explained.band, pair.band);
+  EXPECT_LT(share(explained), 0.05f);
+  // A 0.25 m cube where the brick's box is posed.
+  clear();
+  BoxOnPlane cube = brickOnGround(height, pitch, 0.25f, 0.25f);
+  cube.topM = 0.25f;
+  paint(s.reg, cube, truth, kLabel, s.mask);
+  const PairBand larger =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  EXPECT_GT(share(larger), 0.3f);  // over step 10i's kMaxUnexplainedSpill
+  // More other boxes than it can hold: nothing is judged.
+  std::vector<BoxOnPlane> many(SilhouetteFit::kMaxExplaining + 1, brick);
+  std::vector<BoxPose> far(many.size(), BoxPose{truth.a + 5.0f, truth.b, 0.0f});
+  EXPECT_EQ(SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, many.data(), far.data(),
+                                           many.size(), 3)
+                .unexplained,
+            0);
+}
+
 // No pixel of the class: the fit stays within its reach and says so by its agreement.
 TEST(SilhouetteFit, AnEmptyMaskGivesNoAgreementAndStaysInReach) {
   FitRig s;
