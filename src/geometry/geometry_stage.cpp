@@ -34,6 +34,9 @@ constexpr float kMaxTopHidden = 0.4f;
 // over 0.25 (0.27, 0.31); the wrong-size boxes passed as bricks had 0.25-0.31 (0.25 m cubes)
 // and 0.47-0.50 (0.45 x 0.3 x 0.12 m boxes), two red bricks taken as one 0.48-0.50.
 constexpr float kMaxUnexplainedSpill = 0.3f;
+// ... unless over this share is: then the ground itself reads as the class (0.69-0.85 for
+// orange tops on sand with red x 1.08, blue x 0.92), and no size is told by the colour.
+constexpr float kMaxJudgedSpill = 0.6f;
 constexpr int kUnexplainedBandPx = 3;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
@@ -783,7 +786,10 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
     const PairBand b =
         SilhouetteFit::bandUnexplained(reg_, request.classMap, label, tops_[t].box, tops_[t].pose, otherBoxes_.data(),
                                        otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx);
-    tops_[t].dropped = static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band);
+    // Beyond kMaxJudgedSpill the ground around reads as the class (sand as orange under a warm
+    // white balance): the colour cannot tell where the object ends, and nothing is judged.
+    const auto unexplained = static_cast<float>(b.unexplained), band = static_cast<float>(b.band);
+    tops_[t].dropped = unexplained > kMaxUnexplainedSpill * band && unexplained <= kMaxJudgedSpill * band;
     any = any || tops_[t].dropped;
   }
   if (!any) return;
