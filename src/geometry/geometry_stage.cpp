@@ -34,9 +34,11 @@ constexpr float kMaxTopHidden = 0.4f;
 // over 0.25 (0.27, 0.31); the wrong-size boxes passed as bricks had 0.25-0.31 (0.25 m cubes)
 // and 0.47-0.50 (0.45 x 0.3 x 0.12 m boxes), two red bricks taken as one 0.48-0.50.
 constexpr float kMaxUnexplainedSpill = 0.3f;
-// ... unless over this share is: then the ground itself reads as the class (0.69-0.85 for
-// orange tops on sand with red x 1.08, blue x 0.92), and no size is told by the colour.
-constexpr float kMaxJudgedSpill = 0.6f;
+// ... unless the ring kFarRingM farther out holds the class as much: there the ground itself
+// reads as the class (orange tops on sand with red x 1.08, blue x 0.92 had 0.69-0.85 in the
+// band), and the colour tells no size.
+constexpr float kFarRingM = 0.25f;
+constexpr int kMaxFarRingPx = 60;
 constexpr int kUnexplainedBandPx = 3;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
@@ -783,13 +785,23 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
       otherBoxes_.push(tops_[o].box);
       otherPoses_.push(tops_[o].pose);
     }
-    const PairBand b =
-        SilhouetteFit::bandUnexplained(reg_, request.classMap, label, tops_[t].box, tops_[t].pose, otherBoxes_.data(),
-                                       otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx);
-    // Beyond kMaxJudgedSpill the ground around reads as the class (sand as orange under a warm
-    // white balance): the colour cannot tell where the object ends, and nothing is judged.
-    const auto unexplained = static_cast<float>(b.unexplained), band = static_cast<float>(b.band);
-    tops_[t].dropped = unexplained > kMaxUnexplainedSpill * band && unexplained <= kMaxJudgedSpill * band;
+    // The far ring lies kFarRingM out (at the top's depth): a box or a pair that the colour
+    // shows larger than a brick has ended there, the ground has not.
+    const BoxOnPlane& box = tops_[t].box;
+    const BoxPose& pose = tops_[t].pose;
+    const float h = box.topM - box.d;
+    const float z = pose.a * box.e1[2] + pose.b * box.e2[2] + h * box.n[2];
+    const auto fx = static_cast<float>(reg_.calibration().color.fx);
+    const int farPx = z > 0.1f ? std::min(kMaxFarRingPx, static_cast<int>(kFarRingM * fx / z + 0.5f)) : 0;
+    const PairBand b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(),
+                                                      otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx, farPx);
+    // Where the far ring holds the class as well, the ground reads as the class (sand as
+    // orange under a warm white balance): the colour cannot tell where the object ends, and
+    // nothing is judged.
+    const bool groundOfClass = b.farBand > 0 && static_cast<float>(b.farUnexplained) > kMaxUnexplainedSpill *
+                                                                                            static_cast<float>(b.farBand);
+    tops_[t].dropped =
+        !groundOfClass && static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band);
     any = any || tops_[t].dropped;
   }
   if (!any) return;

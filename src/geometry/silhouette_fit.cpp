@@ -639,14 +639,13 @@ std::size_t dilateHull(const Point2f* hull, std::size_t n, float d, Point2f grow
 
 PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
                                         std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
-                                        const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx) {
+                                        const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx,
+                                        int farPx) {
   PairBand out;
-  Point2f hull[9], grown[37];
+  Point2f hull[9];
   const std::size_t n = silhouette(reg, box, pose, hull);
   if (n < 3 || map.empty() || count > kMaxExplaining) return out;
   const float d = static_cast<float>(bandPx);
-  const std::size_t gn = dilateHull(hull, n, d, grown);
-  if (gn < 3) return out;
   // The others' silhouettes, dilated by the band too: a brick touching this one covers the
   // band along their common side.
   Point2f other[kMaxExplaining][37];
@@ -659,28 +658,43 @@ PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const Imag
     on[others] = dilateHull(h, hn, d, other[others]);
     if (on[others] >= 3) ++others;
   }
-  float vLo = grown[0].y, vHi = grown[0].y;
-  for (std::size_t i = 1; i < gn; ++i) {
-    vLo = std::min(vLo, grown[i].y);
-    vHi = std::max(vHi, grown[i].y);
-  }
-  const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
-  for (int y = y0; y <= y1; ++y) {
-    int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
-    rowSpan(grown, gn, y, &g0, &g1);
-    rowSpan(hull, n, y, &h0, &h1);
-    int o0[kMaxExplaining], o1[kMaxExplaining];
-    for (std::size_t k = 0; k < others; ++k) rowSpan(other[k], on[k], y, &o0[k], &o1[k]);
-    const std::uint8_t* m = map.row(y);
-    for (int x = std::max(0, g0); x <= std::min(map.width - 1, g1); ++x) {
-      if (x >= h0 && x <= h1) continue;
-      ++out.band;
-      if (m[x] != label) continue;
-      bool covered = false;
-      for (std::size_t k = 0; k < others && !covered; ++k) covered = x >= o0[k] && x <= o1[k];
-      if (!covered) ++out.unexplained;
+  // A ring: the pixels inside the silhouette grown by `outer` and not inside it grown by
+  // `inner` (0: the silhouette itself), counted into *band and *unexplained.
+  auto ring = [&](float inner, float outer, int* band, int* unexplained) {
+    Point2f in[37], outHull[37];
+    std::size_t inN = n;
+    if (inner > 0) {
+      inN = dilateHull(hull, n, inner, in);
+    } else {
+      std::copy(hull, hull + n, in);
     }
-  }
+    const std::size_t outN = dilateHull(hull, n, outer, outHull);
+    if (inN < 3 || outN < 3) return;
+    float vLo = outHull[0].y, vHi = outHull[0].y;
+    for (std::size_t i = 1; i < outN; ++i) {
+      vLo = std::min(vLo, outHull[i].y);
+      vHi = std::max(vHi, outHull[i].y);
+    }
+    const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+    for (int y = y0; y <= y1; ++y) {
+      int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
+      rowSpan(outHull, outN, y, &g0, &g1);
+      rowSpan(in, inN, y, &h0, &h1);
+      int o0[kMaxExplaining], o1[kMaxExplaining];
+      for (std::size_t k = 0; k < others; ++k) rowSpan(other[k], on[k], y, &o0[k], &o1[k]);
+      const std::uint8_t* m = map.row(y);
+      for (int x = std::max(0, g0); x <= std::min(map.width - 1, g1); ++x) {
+        if (x >= h0 && x <= h1) continue;
+        ++*band;
+        if (m[x] != label) continue;
+        bool covered = false;
+        for (std::size_t k = 0; k < others && !covered; ++k) covered = x >= o0[k] && x <= o1[k];
+        if (!covered) ++*unexplained;
+      }
+    }
+  };
+  ring(0.0f, d, &out.band, &out.unexplained);
+  if (farPx > bandPx) ring(static_cast<float>(farPx), static_cast<float>(farPx + bandPx), &out.farBand, &out.farUnexplained);
   return out;
 }
 

@@ -44,6 +44,9 @@ struct SilhouetteScore {
 struct PairBand {
   int band = 0;
   int unexplained = 0;
+  /// bandUnexplained() only: the same for a ring farther out (see there).
+  int farBand = 0;
+  int farUnexplained = 0;
 };
 
 /// The pixels of a box's top face in the colour image (pixel centres inside its projected
@@ -98,12 +101,14 @@ public:
 
   /// The band (bandPx wide) of the silhouette of `box` at `pose`, and its pixels of `label`
   /// that no other silhouette, dilated by the same band, covers: those of `boxes[i]` at
-  /// `poses[i]`, i < count (the other tops found beside this one). With more than
-  /// kMaxExplaining others, `unexplained` is 0 (nothing is judged). Reads only `map`.
+  /// `poses[i]`, i < count (the other tops found beside this one). The same for the ring
+  /// from farPx to farPx + bandPx outside the silhouette (far*; none when farPx <= bandPx).
+  /// With more than kMaxExplaining others, nothing is counted. Reads only `map`.
   static constexpr std::size_t kMaxExplaining = 16;
   static PairBand bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
                                   std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
-                                  const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx);
+                                  const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx,
+                                  int farPx = 0);
 
   /// The bands (bandPx wide) of the silhouettes of `box` at poses a and b, and their
   /// pixels of `label` that neither silhouette covers. Reads only pixels of `map`.

@@ -298,6 +298,18 @@ TEST(SilhouetteFit, BandUnexplainedIsTheClassAroundTheBoxThatNoOtherBoxCovers) {
   const PairBand larger =
       SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
   EXPECT_GT(share(larger), 0.3f);  // over step 10i's kMaxUnexplainedSpill
+  // The far ring: free around the cube, full where the ground itself reads as the class.
+  const PairBand cubeFar =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3, 20);
+  EXPECT_EQ(cubeFar.band, larger.band);
+  ASSERT_GT(cubeFar.farBand, cubeFar.band);
+  EXPECT_EQ(cubeFar.farUnexplained, 0);
+  for (int y = 0; y < s.mask.height(); ++y)
+    for (int x = 0; x < s.mask.width(); ++x) s.mask.at(x, y) = kLabel;
+  const PairBand ground =
+      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3, 20);
+  EXPECT_EQ(ground.farUnexplained, ground.farBand);
+  EXPECT_EQ(ground.unexplained, ground.band);
   // More other boxes than it can hold: nothing is judged.
   std::vector<BoxOnPlane> many(SilhouetteFit::kMaxExplaining + 1, brick);
   std::vector<BoxPose> far(many.size(), BoxPose{truth.a + 5.0f, truth.b, 0.0f});
