@@ -793,8 +793,12 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
     const float z = pose.a * box.e1[2] + pose.b * box.e2[2] + h * box.n[2];
     const auto fx = static_cast<float>(reg_.calibration().color.fx);
     const int farPx = z > 0.1f ? std::min(kMaxFarRingPx, static_cast<int>(kFarRingM * fx / z + 0.5f)) : 0;
-    const PairBand b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(),
-                                                      otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx, farPx);
+    // The far ring only where the band would drop the top (rarely): it is the larger count.
+    PairBand b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(),
+                                                otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx);
+    if (static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band))
+      b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(), otherPoses_.data(),
+                                         otherBoxes_.size(), kUnexplainedBandPx, farPx);
     // Where the far ring holds the class as well, the ground reads as the class (sand as
     // orange under a warm white balance): the colour cannot tell where the object ends, and
     // nothing is judged.

@@ -683,13 +683,55 @@ PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const Imag
       int o0[kMaxExplaining], o1[kMaxExplaining];
       for (std::size_t k = 0; k < others; ++k) rowSpan(other[k], on[k], y, &o0[k], &o1[k]);
       const std::uint8_t* m = map.row(y);
-      for (int x = std::max(0, g0); x <= std::min(map.width - 1, g1); ++x) {
-        if (x >= h0 && x <= h1) continue;
-        ++*band;
-        if (m[x] != label) continue;
-        bool covered = false;
-        for (std::size_t k = 0; k < others && !covered; ++k) covered = x >= o0[k] && x <= o1[k];
-        if (!covered) ++*unexplained;
+      // The ring's row is up to two runs: left of the inner span and right of it. In each, the
+      // class pixels are counted at once, and those the others cover are taken off (their
+      // spans on the row merged first, so an overlap is not taken off twice).
+      int cover0[kMaxExplaining], cover1[kMaxExplaining];
+      std::size_t covers = 0;
+      for (std::size_t k = 0; k < others; ++k) {
+        if (o1[k] < o0[k]) continue;
+        std::size_t at = covers;  // insertion sort by start
+        while (at > 0 && cover0[at - 1] > o0[k]) {
+          cover0[at] = cover0[at - 1];
+          cover1[at] = cover1[at - 1];
+          --at;
+        }
+        cover0[at] = o0[k];
+        cover1[at] = o1[k];
+        ++covers;
+      }
+      std::size_t merged = 0;
+      for (std::size_t k = 0; k < covers; ++k) {
+        if (merged > 0 && cover0[k] <= cover1[merged - 1] + 1) {
+          cover1[merged - 1] = std::max(cover1[merged - 1], cover1[k]);
+        } else {
+          cover0[merged] = cover0[k];
+          cover1[merged] = cover1[k];
+          ++merged;
+        }
+      }
+      auto classIn = [&](int x0, int x1) {
+        int c = 0;
+        for (int x = x0; x <= x1; ++x) c += m[x] == label ? 1 : 0;
+        return c;
+      };
+      auto run = [&](int x0, int x1) {
+        x0 = std::max(0, x0);
+        x1 = std::min(map.width - 1, x1);
+        if (x1 < x0) return;
+        *band += x1 - x0 + 1;
+        int c = classIn(x0, x1);
+        for (std::size_t k = 0; k < merged; ++k) {
+          const int a = std::max(x0, cover0[k]), b = std::min(x1, cover1[k]);
+          if (a <= b) c -= classIn(a, b);
+        }
+        *unexplained += c;
+      };
+      if (h1 < h0) {
+        run(g0, g1);
+      } else {
+        run(g0, std::min(g1, h0 - 1));
+        run(std::max(g0, h1 + 1), g1);
       }
     }
   };
