@@ -1275,8 +1275,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       };
       // And the cut side must be within 10% of that many bricks (a 1.5-brick box is not
       // two), noise or not: beyond that a box of another size is as likely as the bricks.
-      auto multipleFits = [&](float measured, int parts, float brick) {
-        return std::fabs(measured - static_cast<float>(parts) * brick) <= 0.1f * static_cast<float>(parts) * brick;
+      // The outline, with the grid spacing and the quantiles' noise in it, errs long: two
+      // oranges side by side, shifted along each other, were 0.444 m across at 2.6 m (11%
+      // over). Where the other side is at least a brick long the cut side may be up to 15%
+      // over; a box shorter than a brick that way (0.45 x 0.2 m, for two red bricks side by
+      // side) keeps to 10%.
+      auto multipleFits = [&](float measured, int parts, float brick, bool otherFull) {
+        const float nominal = static_cast<float>(parts) * brick;
+        return measured >= 0.9f * nominal && measured <= (otherFull ? 1.15f : 1.1f) * nominal;
       };
       // Try both rectangle axes as the cut direction: bricks side by side are m widths
       // across and a brick long the other way (shifted against each other by up to about
@@ -1291,7 +1297,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
           const float otherTol = sideBySide ? tolL : tolW;
           const float otherMax = (sideBySide ? 1.6f * otherBrick : otherBrick) + otherTol + inflate;
           const int parts = static_cast<int>(std::lround(e / brick));
-          if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) || !multipleFits(e, parts, brick) ||
+          if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) || !multipleFits(e, parts, brick, other >= otherBrick) ||
               other < otherBrick - otherTol || other > otherMax)
             continue;
           if (splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],

@@ -1064,6 +1064,38 @@ TEST(GeometryStage, TwoRedBricksSideBySideAreNotOneTopAtTheirSeam) {
               seam, spill);
 }
 
+// Step 10c': two long bricks side by side, shifted along each other, come as one cluster
+// about two widths across. Its measured width carries the grid spacing and the quantiles'
+// noise (0.444 m for two oranges at 2.6 m in `hard`), and the cut must allow for that.
+TEST(GeometryStage, TwoShiftedBricksSideBySideAreCutIntoBoth) {
+  int placed = 0, found = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox first, second;
+    first.classId = second.classId = 3;
+    first.lengthM = second.lengthM = 1.8f;
+    first.yawRad = second.yawRad = -0.4f + 0.15f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(1.9f + 0.05f * static_cast<float>(k), 0.85f, first);
+    const float c = std::cos(first.yawRad), s = std::sin(first.yawRad), shift = 0.3f + 0.05f * static_cast<float>(k);
+    second.a = scene.boxes[0].a + shift * c - 0.2f * s;
+    second.b = scene.boxes[0].b + shift * s + 0.2f * c;
+    scene.boxes.push_back(second);
+    scene.seed = static_cast<std::uint64_t>(1600 + k);
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    ++placed;
+    int roi[4];
+    unionRoi(scene, 0, 1, roi);
+    const RoiRun run = runRoi(scene, 3, roi, true, Config::defaults());
+    for (std::size_t b = 0; b < 2; ++b) {
+      bool near = false;
+      for (const Detection& d : run.detections) near = near || distance(d.centerM, scene.topCenter(b)) < 0.05f;
+      found += near ? 1 : 0;
+    }
+  }
+  ASSERT_GE(placed, 4);
+  EXPECT_GE(found, 2 * placed - 1);
+  std::printf("[ shifted pair ] %d pairs: %d of %d tops found\n", placed, found, 2 * placed);
+}
+
 // A brick stacked on one of its colour, seen from the side: the upper part of the lower
 // brick's side face lies in the first level's band and joins the top's cluster. Its median
 // is still the second level's, but a plane through all its points leaned towards that
