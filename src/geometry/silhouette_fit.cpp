@@ -635,6 +635,17 @@ std::size_t dilateHull(const Point2f* hull, std::size_t n, float d, Point2f grow
           Point2f{hull[i].x + ((k & 1) != 0 ? d : -d), hull[i].y + ((k & 2) != 0 ? d : -d)};
   return convexHull(Span<Point2f>(moved, 4 * n), Span<Point2f>(grown, 4 * n + 1));
 }
+
+// The image rows [*y0, *y1] that a polygon's pixel centres may lie on (empty: y1 < y0).
+void rowRange(const Point2f* poly, std::size_t n, int height, int* y0, int* y1) {
+  float vLo = poly[0].y, vHi = poly[0].y;
+  for (std::size_t i = 1; i < n; ++i) {
+    vLo = std::min(vLo, poly[i].y);
+    vHi = std::max(vHi, poly[i].y);
+  }
+  *y0 = std::max(0, ceilToInt(vLo));
+  *y1 = std::min(height - 1, floorToInt(vHi));
+}
 }  // namespace
 
 PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
@@ -670,12 +681,8 @@ PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const Imag
     }
     const std::size_t outN = dilateHull(hull, n, outer, outHull);
     if (inN < 3 || outN < 3) return;
-    float vLo = outHull[0].y, vHi = outHull[0].y;
-    for (std::size_t i = 1; i < outN; ++i) {
-      vLo = std::min(vLo, outHull[i].y);
-      vHi = std::max(vHi, outHull[i].y);
-    }
-    const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+    int y0 = 0, y1 = -1;
+    rowRange(outHull, outN, map.height, &y0, &y1);
     for (int y = y0; y <= y1; ++y) {
       int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
       rowSpan(outHull, outN, y, &g0, &g1);
@@ -749,21 +756,12 @@ PairBand SilhouetteFit::pairBand(const DepthRegistration& reg, const ImageView<c
   if (n[0] < 3 || n[1] < 3 || map.empty()) return out;
   const float d = static_cast<float>(bandPx);
   for (int s = 0; s < 2; ++s) {
-    // The silhouette dilated by a square of bandPx: the hull of its vertices moved by
-    // +-bandPx in x and y.
-    Point2f moved[32], grown[33];
-    for (std::size_t i = 0; i < n[s]; ++i)
-      for (int k = 0; k < 4; ++k)
-        moved[4 * i + static_cast<std::size_t>(k)] =
-            Point2f{hull[s][i].x + ((k & 1) != 0 ? d : -d), hull[s][i].y + ((k & 2) != 0 ? d : -d)};
-    const std::size_t gn = convexHull(Span<Point2f>(moved, 4 * n[s]), Span<Point2f>(grown, 4 * n[s] + 1));
+    // The silhouette dilated by a square of bandPx.
+    Point2f grown[37];
+    const std::size_t gn = dilateHull(hull[s], n[s], d, grown);
     if (gn < 3) continue;
-    float vLo = grown[0].y, vHi = grown[0].y;
-    for (std::size_t i = 1; i < gn; ++i) {
-      vLo = std::min(vLo, grown[i].y);
-      vHi = std::max(vHi, grown[i].y);
-    }
-    const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
+    int y0 = 0, y1 = -1;
+    rowRange(grown, gn, map.height, &y0, &y1);
     for (int y = y0; y <= y1; ++y) {
       // Each polygon's pixel span on this row (first > last: none).
       int g0 = 0, g1 = -1, h0 = 0, h1 = -1, o0 = 0, o1 = -1;
