@@ -160,8 +160,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   pieces_.init(static_cast<std::size_t>(maxClusters_));
   // A cluster puts out at most two tops (a colour pair, step 10c'').
   tops_.init(2 * static_cast<std::size_t>(maxClusters_));
-  otherBoxes_.init(2 * static_cast<std::size_t>(maxClusters_));
-  otherPoses_.init(2 * static_cast<std::size_t>(maxClusters_));
+  topSilhouettes_.init(2 * static_cast<std::size_t>(maxClusters_));
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
   cursor_.init(static_cast<std::size_t>(maxClusters_));
   flat_.init(roiCap);
@@ -774,38 +773,38 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
   // by side (0.4 x 0.3 m) taken as one top at their seam, 6-9 cm from either. Such a top is
   // not confirmed. Judged once every top of the ROI is known, so a neighbour found later
   // explains its side too.
+  bool judged = false;
+  for (const TopBox& t : tops_) judged = judged || t.judged;
+  if (!judged) return;
+  // Every top's silhouette, grown by the band, once: each explains the others' bands.
+  topSilhouettes_.clear();
+  for (const TopBox& t : tops_)
+    topSilhouettes_.push(SilhouetteFit::grownSilhouette(reg_, t.box, t.pose, kUnexplainedBandPx));
   const auto label = static_cast<std::uint8_t>(request.classId + 1);
+  const auto fx = static_cast<float>(reg_.calibration().color.fx);
   bool any = false;
   for (std::size_t t = 0; t < tops_.size(); ++t) {
     if (!tops_[t].judged) continue;
-    otherBoxes_.clear();
-    otherPoses_.clear();
-    for (std::size_t o = 0; o < tops_.size(); ++o) {
-      if (o == t) continue;
-      otherBoxes_.push(tops_[o].box);
-      otherPoses_.push(tops_[o].pose);
-    }
-    // The far ring lies kFarRingM out (at the top's depth): a box or a pair that the colour
-    // shows larger than a brick has ended there, the ground has not.
+    const PairBand b = SilhouetteFit::bandUnexplained(request.classMap, label, topSilhouettes_.data(),
+                                                      topSilhouettes_.size(), t);
+    if (!(static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band))) continue;
+    // The far ring lies kFarRingM out (at the top's depth), counted only where the band
+    // would drop the top: a box or a pair that the colour shows larger than a brick has
+    // ended there, the ground has not. Where it holds the class as well, the ground reads as
+    // the class (sand as orange under a warm white balance): the colour cannot tell where
+    // the object ends, and nothing is judged.
     const BoxOnPlane& box = tops_[t].box;
     const BoxPose& pose = tops_[t].pose;
-    const float h = box.topM - box.d;
-    const float z = pose.a * box.e1[2] + pose.b * box.e2[2] + h * box.n[2];
-    const auto fx = static_cast<float>(reg_.calibration().color.fx);
+    const float z = pose.a * box.e1[2] + pose.b * box.e2[2] + (box.topM - box.d) * box.n[2];
     const int farPx = z > 0.1f ? std::min(kMaxFarRingPx, static_cast<int>(kFarRingM * fx / z + 0.5f)) : 0;
-    // The far ring only where the band would drop the top (rarely): it is the larger count.
-    PairBand b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(),
-                                                otherPoses_.data(), otherBoxes_.size(), kUnexplainedBandPx);
-    if (static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band))
-      b = SilhouetteFit::bandUnexplained(reg_, request.classMap, label, box, pose, otherBoxes_.data(), otherPoses_.data(),
-                                         otherBoxes_.size(), kUnexplainedBandPx, farPx);
-    // Where the far ring holds the class as well, the ground reads as the class (sand as
-    // orange under a warm white balance): the colour cannot tell where the object ends, and
-    // nothing is judged.
-    const bool groundOfClass = b.farBand > 0 && static_cast<float>(b.farUnexplained) > kMaxUnexplainedSpill *
-                                                                                            static_cast<float>(b.farBand);
-    tops_[t].dropped =
-        !groundOfClass && static_cast<float>(b.unexplained) > kMaxUnexplainedSpill * static_cast<float>(b.band);
+    bool groundOfClass = false;
+    if (farPx > kUnexplainedBandPx) {
+      const PairBand far = SilhouetteFit::bandUnexplained(request.classMap, label, topSilhouettes_.data(),
+                                                          topSilhouettes_.size(), t, farPx);
+      groundOfClass = far.band > 0 && static_cast<float>(far.unexplained) > kMaxUnexplainedSpill *
+                                                                               static_cast<float>(far.band);
+    }
+    tops_[t].dropped = !groundOfClass;
     any = any || tops_[t].dropped;
   }
   if (!any) return;

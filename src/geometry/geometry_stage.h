@@ -220,8 +220,7 @@ private:
     std::uint32_t index;
   };
   FixedVector<TopBox> tops_;
-  FixedVector<BoxOnPlane> otherBoxes_;
-  FixedVector<BoxPose> otherPoses_;
+  FixedVector<GrownSilhouette> topSilhouettes_;  // of tops_, made once per ROI by step 10i
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;

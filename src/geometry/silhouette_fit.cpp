@@ -591,39 +591,6 @@ bool SilhouetteFit::fit(const DepthRegistration& reg, const ImageView<const std:
   return true;
 }
 
-TopCover SilhouetteFit::topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
-                                 std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose) {
-  TopCover out;
-  Point2f corners[8];
-  if (map.empty() || projectCorners(reg, box, pose, 0.0f, corners) != 8) return out;
-  const Point2f* top = corners + 4;  // the top rectangle's corners, in order round it
-  float vLo = top[0].y, vHi = top[0].y, uLo = top[0].x, uHi = top[0].x;
-  for (int i = 1; i < 4; ++i) {
-    vLo = std::min(vLo, top[i].y);
-    vHi = std::max(vHi, top[i].y);
-    uLo = std::min(uLo, top[i].x);
-    uHi = std::max(uHi, top[i].x);
-  }
-  const int y0 = std::max(0, ceilToInt(vLo)), y1 = std::min(map.height - 1, floorToInt(vHi));
-  if (y1 < y0) return out;
-  // A grid of at most about 48 rows and 64 columns: the shares are what is used.
-  const int rowStep = std::max(1, (y1 - y0 + 1) / 48);
-  const int colStep = std::max(1, ceilToInt(uHi - uLo + 1) / 64);
-  for (int y = y0; y <= y1; y += rowStep) {
-    int first = 0, last = -1;
-    rowSpan(top, 4, y, &first, &last);
-    const std::uint8_t* m = map.row(y);
-    for (int x = std::max(0, first); x <= std::min(map.width - 1, last); x += colStep) {
-      ++out.pixels;
-      if (m[x] == label)
-        ++out.matched;
-      else if (m[x] != 0)
-        ++out.other;
-    }
-  }
-  return out;
-}
-
 namespace {
 // A convex polygon dilated by a square of half-side d: the hull of its vertices moved by
 // +-d in x and y (up to 9 vertices in, 37 out).
@@ -648,102 +615,133 @@ void rowRange(const Point2f* poly, std::size_t n, int height, int* y0, int* y1) 
 }
 }  // namespace
 
-PairBand SilhouetteFit::bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
-                                        std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
-                                        const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx,
-                                        int farPx) {
-  PairBand out;
-  Point2f hull[9];
-  const std::size_t n = silhouette(reg, box, pose, hull);
-  if (n < 3 || map.empty() || count > kMaxExplaining) return out;
-  const float d = static_cast<float>(bandPx);
-  // The others' silhouettes, dilated by the band too: a brick touching this one covers the
-  // band along their common side.
-  Point2f other[kMaxExplaining][37];
-  std::size_t on[kMaxExplaining] = {};
-  std::size_t others = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    Point2f h[9];
-    const std::size_t hn = silhouette(reg, boxes[i], poses[i], h);
-    if (hn < 3) continue;
-    on[others] = dilateHull(h, hn, d, other[others]);
-    if (on[others] >= 3) ++others;
+TopCover SilhouetteFit::topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
+                                 std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose) {
+  TopCover out;
+  Point2f corners[8];
+  if (map.empty() || projectCorners(reg, box, pose, 0.0f, corners) != 8) return out;
+  const Point2f* top = corners + 4;  // the top rectangle's corners, in order round it
+  int y0 = 0, y1 = -1;
+  rowRange(top, 4, map.height, &y0, &y1);
+  if (y1 < y0) return out;
+  float uLo = top[0].x, uHi = top[0].x;
+  for (int i = 1; i < 4; ++i) {
+    uLo = std::min(uLo, top[i].x);
+    uHi = std::max(uHi, top[i].x);
   }
-  // A ring: the pixels inside the silhouette grown by `outer` and not inside it grown by
-  // `inner` (0: the silhouette itself), counted into *band and *unexplained.
-  auto ring = [&](float inner, float outer, int* band, int* unexplained) {
-    Point2f in[37], outHull[37];
-    std::size_t inN = n;
-    if (inner > 0) {
-      inN = dilateHull(hull, n, inner, in);
-    } else {
-      std::copy(hull, hull + n, in);
+  // A grid of at most about 48 rows and 64 columns: the shares are what is used.
+  const int rowStep = std::max(1, (y1 - y0 + 1) / 48);
+  const int colStep = std::max(1, ceilToInt(uHi - uLo + 1) / 64);
+  for (int y = y0; y <= y1; y += rowStep) {
+    int first = 0, last = -1;
+    rowSpan(top, 4, y, &first, &last);
+    const std::uint8_t* m = map.row(y);
+    for (int x = std::max(0, first); x <= std::min(map.width - 1, last); x += colStep) {
+      ++out.pixels;
+      if (m[x] == label)
+        ++out.matched;
+      else if (m[x] != 0)
+        ++out.other;
     }
-    const std::size_t outN = dilateHull(hull, n, outer, outHull);
-    if (inN < 3 || outN < 3) return;
-    int y0 = 0, y1 = -1;
-    rowRange(outHull, outN, map.height, &y0, &y1);
-    for (int y = y0; y <= y1; ++y) {
-      int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
-      rowSpan(outHull, outN, y, &g0, &g1);
-      rowSpan(in, inN, y, &h0, &h1);
-      int o0[kMaxExplaining], o1[kMaxExplaining];
-      for (std::size_t k = 0; k < others; ++k) rowSpan(other[k], on[k], y, &o0[k], &o1[k]);
-      const std::uint8_t* m = map.row(y);
-      // The ring's row is up to two runs: left of the inner span and right of it. In each, the
-      // class pixels are counted at once, and those the others cover are taken off (their
-      // spans on the row merged first, so an overlap is not taken off twice).
-      int cover0[kMaxExplaining], cover1[kMaxExplaining];
-      std::size_t covers = 0;
-      for (std::size_t k = 0; k < others; ++k) {
-        if (o1[k] < o0[k]) continue;
-        std::size_t at = covers;  // insertion sort by start
-        while (at > 0 && cover0[at - 1] > o0[k]) {
-          cover0[at] = cover0[at - 1];
-          cover1[at] = cover1[at - 1];
-          --at;
-        }
-        cover0[at] = o0[k];
-        cover1[at] = o1[k];
-        ++covers;
+  }
+  return out;
+}
+
+
+GrownSilhouette SilhouetteFit::grownSilhouette(const DepthRegistration& reg, const BoxOnPlane& box,
+                                               const BoxPose& pose, int bandPx) {
+  GrownSilhouette g;
+  g.bandPx = bandPx;
+  g.n = silhouette(reg, box, pose, g.hull);
+  if (g.n >= 3) g.grownN = dilateHull(g.hull, g.n, static_cast<float>(bandPx), g.grown);
+  return g;
+}
+
+PairBand SilhouetteFit::bandUnexplained(const ImageView<const std::uint8_t>& map, std::uint8_t label,
+                                        const GrownSilhouette* silhouettes, std::size_t count, std::size_t self,
+                                        int innerPx) {
+  PairBand out;
+  const GrownSilhouette& s = silhouettes[self];
+  if (s.n < 3 || s.grownN < 3 || map.empty() || count > kMaxExplaining + 1) return out;
+  // The others' grown silhouettes: a brick touching this one covers the band along their
+  // common side.
+  const GrownSilhouette* other[kMaxExplaining];
+  std::size_t others = 0;
+  for (std::size_t i = 0; i < count; ++i)
+    if (i != self && silhouettes[i].n >= 3 && silhouettes[i].grownN >= 3) other[others++] = &silhouettes[i];
+  // The ring: inside the silhouette grown by innerPx + bandPx, outside it grown by innerPx
+  // (the silhouette and its grown hull themselves for the band at the edge).
+  Point2f inHull[37], outHull[37];
+  const Point2f* in = s.hull;
+  const Point2f* outer = s.grown;
+  std::size_t inN = s.n, outN = s.grownN;
+  if (innerPx > 0) {
+    inN = dilateHull(s.hull, s.n, static_cast<float>(innerPx), inHull);
+    outN = dilateHull(s.hull, s.n, static_cast<float>(innerPx + s.bandPx), outHull);
+    in = inHull;
+    outer = outHull;
+    if (inN < 3 || outN < 3) return out;
+  }
+  int y0 = 0, y1 = -1;
+  rowRange(outer, outN, map.height, &y0, &y1);
+  for (int y = y0; y <= y1; ++y) {
+    int g0 = 0, g1 = -1, h0 = 0, h1 = -1;
+    rowSpan(outer, outN, y, &g0, &g1);
+    rowSpan(in, inN, y, &h0, &h1);
+    const std::uint8_t* m = map.row(y);
+    // The ring's row is up to two runs: left of the inner span and right of it. In each, the
+    // class pixels are counted at once, and those the others cover are taken off (their
+    // spans on the row merged first, so an overlap is not taken off twice).
+    int cover0[kMaxExplaining], cover1[kMaxExplaining];
+    std::size_t covers = 0;
+    for (std::size_t k = 0; k < others; ++k) {
+      int o0 = 0, o1 = -1;
+      rowSpan(other[k]->grown, other[k]->grownN, y, &o0, &o1);
+      if (o1 < o0) continue;
+      std::size_t at = covers;  // insertion sort by start
+      while (at > 0 && cover0[at - 1] > o0) {
+        cover0[at] = cover0[at - 1];
+        cover1[at] = cover1[at - 1];
+        --at;
       }
-      std::size_t merged = 0;
-      for (std::size_t k = 0; k < covers; ++k) {
-        if (merged > 0 && cover0[k] <= cover1[merged - 1] + 1) {
-          cover1[merged - 1] = std::max(cover1[merged - 1], cover1[k]);
-        } else {
-          cover0[merged] = cover0[k];
-          cover1[merged] = cover1[k];
-          ++merged;
-        }
-      }
-      auto classIn = [&](int x0, int x1) {
-        int c = 0;
-        for (int x = x0; x <= x1; ++x) c += m[x] == label ? 1 : 0;
-        return c;
-      };
-      auto run = [&](int x0, int x1) {
-        x0 = std::max(0, x0);
-        x1 = std::min(map.width - 1, x1);
-        if (x1 < x0) return;
-        *band += x1 - x0 + 1;
-        int c = classIn(x0, x1);
-        for (std::size_t k = 0; k < merged; ++k) {
-          const int a = std::max(x0, cover0[k]), b = std::min(x1, cover1[k]);
-          if (a <= b) c -= classIn(a, b);
-        }
-        *unexplained += c;
-      };
-      if (h1 < h0) {
-        run(g0, g1);
+      cover0[at] = o0;
+      cover1[at] = o1;
+      ++covers;
+    }
+    std::size_t merged = 0;
+    for (std::size_t k = 0; k < covers; ++k) {
+      if (merged > 0 && cover0[k] <= cover1[merged - 1] + 1) {
+        cover1[merged - 1] = std::max(cover1[merged - 1], cover1[k]);
       } else {
-        run(g0, std::min(g1, h0 - 1));
-        run(std::max(g0, h1 + 1), g1);
+        cover0[merged] = cover0[k];
+        cover1[merged] = cover1[k];
+        ++merged;
       }
     }
-  };
-  ring(0.0f, d, &out.band, &out.unexplained);
-  if (farPx > bandPx) ring(static_cast<float>(farPx), static_cast<float>(farPx + bandPx), &out.farBand, &out.farUnexplained);
+    auto classIn = [&](int x0, int x1) {
+      int c = 0;
+      for (int x = x0; x <= x1; ++x) c += m[x] == label ? 1 : 0;
+      return c;
+    };
+    auto run = [&](int x0, int x1) {
+      x0 = std::max(0, x0);
+      x1 = std::min(map.width - 1, x1);
+      if (x1 < x0) return;
+      out.band += x1 - x0 + 1;
+      int c = classIn(x0, x1);
+      for (std::size_t k = 0; k < merged; ++k) {
+        const int a = std::max(x0, cover0[k]), b = std::min(x1, cover1[k]);
+        if (a <= b) c -= classIn(a, b);
+      }
+      out.unexplained += c;
+    };
+    if (h1 < h0) {
+      run(g0, g1);
+    } else {
+      run(g0, std::min(g1, h0 - 1));
+      run(std::max(g0, h1 + 1), g1);
+    }
+  }
   return out;
 }
 

@@ -44,9 +44,16 @@ struct SilhouetteScore {
 struct PairBand {
   int band = 0;
   int unexplained = 0;
-  /// bandUnexplained() only: the same for a ring farther out (see there).
-  int farBand = 0;
-  int farUnexplained = 0;
+};
+
+/// A box's silhouette in the colour image and that silhouette grown by a band of bandPx,
+/// made once per box for bandUnexplained() (n < 3 or grownN < 3: none).
+struct GrownSilhouette {
+  Point2f hull[9];
+  std::size_t n = 0;
+  Point2f grown[37];
+  std::size_t grownN = 0;
+  int bandPx = 0;
 };
 
 /// The pixels of a box's top face in the colour image (pixel centres inside its projected
@@ -99,16 +106,18 @@ public:
   static TopCover topCover(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map, std::uint8_t label,
                            const BoxOnPlane& box, const BoxPose& pose);
 
-  /// The band (bandPx wide) of the silhouette of `box` at `pose`, and its pixels of `label`
-  /// that no other silhouette, dilated by the same band, covers: those of `boxes[i]` at
-  /// `poses[i]`, i < count (the other tops found beside this one). The same for the ring
-  /// from farPx to farPx + bandPx outside the silhouette (far*; none when farPx <= bandPx).
-  /// With more than kMaxExplaining others, nothing is counted. Reads only `map`.
+  /// The silhouette of `box` at `pose` and its dilation by a square of bandPx.
+  static GrownSilhouette grownSilhouette(const DepthRegistration& reg, const BoxOnPlane& box, const BoxPose& pose,
+                                         int bandPx);
+
+  /// The ring around silhouettes[self] from innerPx (0: its edge) to innerPx + bandPx outside
+  /// it, and its pixels of `label` that none of the other silhouettes[i] (i < count, grown by
+  /// their band) covers: the other tops found beside this one. With more than
+  /// kMaxExplaining others, nothing is counted. Reads only `map`.
   static constexpr std::size_t kMaxExplaining = 16;
-  static PairBand bandUnexplained(const DepthRegistration& reg, const ImageView<const std::uint8_t>& map,
-                                  std::uint8_t label, const BoxOnPlane& box, const BoxPose& pose,
-                                  const BoxOnPlane* boxes, const BoxPose* poses, std::size_t count, int bandPx,
-                                  int farPx = 0);
+  static PairBand bandUnexplained(const ImageView<const std::uint8_t>& map, std::uint8_t label,
+                                  const GrownSilhouette* silhouettes, std::size_t count, std::size_t self,
+                                  int innerPx = 0);
 
   /// The bands (bandPx wide) of the silhouettes of `box` at poses a and b, and their
   /// pixels of `label` that neither silhouette covers. Reads only pixels of `map`.

@@ -98,6 +98,27 @@ SynthScene sceneWithBrick(float cameraHeight, float pitch, SynthBox box) {
   return s;
 }
 
+// `brick` seen from cameraHeight above the ground, pitched down by `pitch`, and a copy of it
+// shifted by `along` its length and `across` its width (two touching bricks of one class).
+SynthScene sceneWithPair(float cameraHeight, float pitch, const SynthBox& brick, float along, float across,
+                         std::uint64_t seed) {
+  SynthScene scene = sceneWithBrick(cameraHeight, pitch, brick);
+  SynthBox second = brick;
+  const float c = std::cos(brick.yawRad), s = std::sin(brick.yawRad);
+  second.a = scene.boxes[0].a + along * c - across * s;
+  second.b = scene.boxes[0].b + along * s + across * c;
+  scene.boxes.push_back(second);
+  scene.seed = seed;
+  return scene;
+}
+
+// Verifies the pair of sceneWithPair() as one candidate over both (their colour boxes' union).
+RoiRun runPair(const SynthScene& scene) {
+  int roi[4];
+  unionRoi(scene, 0, 1, roi);
+  return runRoi(scene, scene.boxes[0].classId, roi, true, Config::defaults());
+}
+
 TEST(GeometryStage, LastRoiCentroidIsTheMeanOfItsPointsUntilTheNextRoi) {
   // lastRoi() sums the centroid's x and y when asked: it must be the ROI's points' mean (z:
   // the mean depth), the same however often it is asked, and gone after an ROI without points.
@@ -1039,18 +1060,13 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
 TEST(GeometryStage, TwoRedBricksSideBySideAreNotOneTopAtTheirSeam) {
   int placed = 0, found = 0, seam = 0, spill = 0;
   for (int k = 0; k < 8; ++k) {
-    SynthBox first, second;
-    first.yawRad = second.yawRad = -0.8f + 0.2f * static_cast<float>(k);
-    SynthScene scene = sceneWithBrick(2.9f + 0.06f * static_cast<float>(k), 0.6f, first);
-    second.a = scene.boxes[0].a - 0.2f * std::sin(first.yawRad);
-    second.b = scene.boxes[0].b + 0.2f * std::cos(first.yawRad);
-    scene.boxes.push_back(second);
-    scene.seed = static_cast<std::uint64_t>(1500 + k);
+    SynthBox red;
+    red.yawRad = -0.8f + 0.2f * static_cast<float>(k);
+    const SynthScene scene = sceneWithPair(2.9f + 0.06f * static_cast<float>(k), 0.6f, red, 0.0f, 0.2f,
+                                           static_cast<std::uint64_t>(1500 + k));
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     ++placed;
-    int roi[4];
-    unionRoi(scene, 0, 1, roi);
-    const RoiRun run = runRoi(scene, 0, roi, true, Config::defaults());
+    const RoiRun run = runPair(scene);
     for (const Detection& d : run.detections) {
       const float e = std::min(distance(d.centerM, scene.topCenter(0)), distance(d.centerM, scene.topCenter(1)));
       found += e < 0.05f ? 1 : 0;
@@ -1070,21 +1086,16 @@ TEST(GeometryStage, TwoRedBricksSideBySideAreNotOneTopAtTheirSeam) {
 TEST(GeometryStage, TwoShiftedBricksSideBySideAreCutIntoBoth) {
   int placed = 0, found = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox first, second;
-    first.classId = second.classId = 3;
-    first.lengthM = second.lengthM = 1.8f;
-    first.yawRad = second.yawRad = -0.4f + 0.15f * static_cast<float>(k);
-    SynthScene scene = sceneWithBrick(1.9f + 0.05f * static_cast<float>(k), 0.85f, first);
-    const float c = std::cos(first.yawRad), s = std::sin(first.yawRad), shift = 0.3f + 0.05f * static_cast<float>(k);
-    second.a = scene.boxes[0].a + shift * c - 0.2f * s;
-    second.b = scene.boxes[0].b + shift * s + 0.2f * c;
-    scene.boxes.push_back(second);
-    scene.seed = static_cast<std::uint64_t>(1600 + k);
+    SynthBox orange;
+    orange.classId = 3;
+    orange.lengthM = 1.8f;
+    orange.yawRad = -0.4f + 0.15f * static_cast<float>(k);
+    const SynthScene scene = sceneWithPair(1.9f + 0.05f * static_cast<float>(k), 0.85f, orange,
+                                           0.3f + 0.05f * static_cast<float>(k), 0.2f,
+                                           static_cast<std::uint64_t>(1600 + k));
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     ++placed;
-    int roi[4];
-    unionRoi(scene, 0, 1, roi);
-    const RoiRun run = runRoi(scene, 3, roi, true, Config::defaults());
+    const RoiRun run = runPair(scene);
     for (std::size_t b = 0; b < 2; ++b) {
       bool near = false;
       for (const Detection& d : run.detections) near = near || distance(d.centerM, scene.topCenter(b)) < 0.05f;

@@ -276,18 +276,21 @@ TEST(SilhouetteFit, BandUnexplainedIsTheClassAroundTheBoxThatNoOtherBoxCovers) {
   const BoxPose truth = poseOnAxis(height, pitch, 0.4f);
   // Beside it along its width axis, touching.
   const BoxPose beside{truth.a - 0.2f * std::sin(truth.yawRad), truth.b + 0.2f * std::cos(truth.yawRad), truth.yawRad};
+  // The brick's silhouette first, then those that may explain its band.
+  const GrownSilhouette sils[2] = {SilhouetteFit::grownSilhouette(s.reg, brick, truth, 3),
+                                   SilhouetteFit::grownSilhouette(s.reg, brick, beside, 3)};
+  auto band = [&](std::size_t count, int innerPx = 0) {
+    return SilhouetteFit::bandUnexplained(s.mask.view().asConst(), kLabel, sils, count, 0, innerPx);
+  };
   clear();
   paint(s.reg, brick, truth, kLabel, s.mask);
-  const PairBand alone =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  const PairBand alone = band(1);
   ASSERT_GT(alone.band, 100);
   EXPECT_LT(share(alone), 0.05f);
   paint(s.reg, brick, beside, kLabel, s.mask);
-  const PairBand pair =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  const PairBand pair = band(1);
   EXPECT_GT(share(pair), 0.15f);
-  const PairBand explained =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, &brick, &beside, 1, 3);
+  const PairBand explained = band(2);
   EXPECT_EQ(explained.band, pair.band);
   EXPECT_LT(share(explained), 0.05f);
   // A 0.25 m cube where the brick's box is posed.
@@ -295,28 +298,23 @@ TEST(SilhouetteFit, BandUnexplainedIsTheClassAroundTheBoxThatNoOtherBoxCovers) {
   BoxOnPlane cube = brickOnGround(height, pitch, 0.25f, 0.25f);
   cube.topM = 0.25f;
   paint(s.reg, cube, truth, kLabel, s.mask);
-  const PairBand larger =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3);
+  const PairBand larger = band(1);
   EXPECT_GT(share(larger), 0.3f);  // over step 10i's kMaxUnexplainedSpill
-  // The far ring: free around the cube, full where the ground itself reads as the class.
-  const PairBand cubeFar =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3, 20);
-  EXPECT_EQ(cubeFar.band, larger.band);
-  ASSERT_GT(cubeFar.farBand, cubeFar.band);
-  EXPECT_EQ(cubeFar.farUnexplained, 0);
+  // The far ring (20 px out): free around the cube, full where the ground itself reads as
+  // the class.
+  const PairBand cubeFar = band(1, 20);
+  ASSERT_GT(cubeFar.band, larger.band);
+  EXPECT_EQ(cubeFar.unexplained, 0);
   for (int y = 0; y < s.mask.height(); ++y)
     for (int x = 0; x < s.mask.width(); ++x) s.mask.at(x, y) = kLabel;
-  const PairBand ground =
-      SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, nullptr, nullptr, 0, 3, 20);
-  EXPECT_EQ(ground.farUnexplained, ground.farBand);
+  const PairBand groundFar = band(1, 20), ground = band(1);
+  EXPECT_EQ(groundFar.unexplained, groundFar.band);
   EXPECT_EQ(ground.unexplained, ground.band);
   // More other boxes than it can hold: nothing is judged.
-  std::vector<BoxOnPlane> many(SilhouetteFit::kMaxExplaining + 1, brick);
-  std::vector<BoxPose> far(many.size(), BoxPose{truth.a + 5.0f, truth.b, 0.0f});
-  EXPECT_EQ(SilhouetteFit::bandUnexplained(s.reg, s.mask.view().asConst(), kLabel, brick, truth, many.data(), far.data(),
-                                           many.size(), 3)
-                .unexplained,
-            0);
+  std::vector<GrownSilhouette> many(SilhouetteFit::kMaxExplaining + 2,
+                                    SilhouetteFit::grownSilhouette(s.reg, brick, BoxPose{truth.a + 5.0f, truth.b, 0.0f}, 3));
+  many[0] = sils[0];
+  EXPECT_EQ(SilhouetteFit::bandUnexplained(s.mask.view().asConst(), kLabel, many.data(), many.size(), 0).unexplained, 0);
 }
 
 // No pixel of the class: the fit stays within its reach and says so by its agreement.
