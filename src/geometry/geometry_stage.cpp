@@ -1407,9 +1407,12 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // turned across its blue neighbour, another was posed behind two bricks over the few
   // green pixels they left. A top face whose image is mostly another colour is not seen
   // well enough to be confirmed (it stays a region; from another view it may be).
+  // The class's box at the top's level and pose: what step 10h reads and step 10i judges.
+  const BoxOnPlane topBox = brickBox(dims, kh);
+  const BoxPose topPose{rect.cx, rect.cy, rect.angleRad};
   if (colorFitted) {
     const TopCover cover = SilhouetteFit::topCover(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1),
-                                                   brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad});
+                                                   topBox, topPose);
     if (static_cast<float>(cover.other) > kMaxTopHidden * static_cast<float>(cover.pixels)) {
       stats.add(Counter::RejectedHidden);
       verdict(ClusterVerdict::Hidden);
@@ -1432,8 +1435,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   if (!out.push(det)) {
     stats.add(Counter::DroppedDetections);
   } else {
-    tops_.push(TopBox{brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad}, colorFitted && level == 1, false,
-                      static_cast<std::uint32_t>(out.size() - 1)});
+    tops_.push(TopBox{topBox, topPose, colorFitted && level == 1, false, static_cast<std::uint32_t>(out.size() - 1)});
   }
   return true;
 }
