@@ -25,6 +25,7 @@ enum class Counter : int {
   RoisProcessed,          ///< candidate boxes examined in depth
   TooClose,               ///< ROIs whose mean depth is below the minimum: region only
   TooSmallForDepth,       ///< ROIs too small to hold their class's top face at the depth seen
+  FarRois,                ///< ROIs whose every point lies beyond the confirm range: region only
   PointsUsed,             ///< depth points that entered plane fitting
   DroppedPoints,          ///< ROI points beyond the point capacity
   PlanesFound,            ///< planes extracted (all ROIs)

@@ -36,6 +36,7 @@ const char* counterName(Counter c) {
     case Counter::SplitClusters: return "split_clusters";
     case Counter::LevelSplitClusters: return "level_split_clusters";
     case Counter::RejectedRange: return "rejected_range";
+    case Counter::FarRois: return "far_rois";
     case Counter::JoinedPieces: return "joined_pieces";
     case Counter::JoinedCandidates: return "joined_candidates";
     case Counter::NoisierDepth: return "noisier_depth";

@@ -510,6 +510,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   // Written through raw pointers with the counts in locals (then the sizes set once):
   // push() would reload each vector's size and capacity every cell.
   double sumZ = 0;
+  float minZ = params_.maxDepthM;
   std::size_t np = 0, nc = 0;
   {
     // Every point takes a cell, so np <= nc < cellCap <= the points' capacity at each new
@@ -545,6 +546,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
             px[np] = Point2f{cu, cv};
             ++np;
             sumZ += static_cast<double>(p.z);
+            minZ = std::min(minZ, p.z);
           }
         }
         cellsOut[nc++] = cell;
@@ -568,6 +570,13 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   if (meanZ < params_.minDepthM) {
     stats.add(Counter::TooClose);
     return RoiOutcome::TooClose;
+  }
+  // Step 4b: wholly beyond the confirm range. A cluster's range is at least its mean depth,
+  // so where the nearest point lies beyond confirmRange_ every cluster would be rejected at
+  // step 10a' (range): the ROI stays a region without the ground and cluster work.
+  if (minZ > confirmRange_) {
+    stats.add(Counter::FarRois);
+    return RoiOutcome::Rejected;
   }
 
   // Step 5: the ground. With a frame ground, the ground seen locally is the frame's plane

@@ -732,6 +732,41 @@ TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
   EXPECT_GE(rejectedWith, confirmedWithout);
 }
 
+// An ROI whose every point lies beyond the confirm range is left a region before any
+// ground or cluster work (step 4b): nothing could pass, as a cluster's range is at least
+// its mean depth. With the limit lifted the same boxes are clustered and confirmed, so it is
+// the range that holds them back; a view within the range is not held back.
+TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
+  int confirmedWithout = 0;
+  for (int k = 0; k < 6; ++k) {
+    SynthBox box;
+    box.classId = 2;
+    box.lengthM = 1.2f;
+    box.yawRad = -1.2f + 0.5f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(7.3f, 1.25f, box);  // about 7.7 m range, every point beyond 6.5 m
+    scene.seed = static_cast<std::uint64_t>(700 + k);
+    Config lifted = Config::defaults();
+    lifted.geometry.maxConfirmRangeM = 100;
+    const RoiRun free = runScene(scene, 0, -1, true, lifted);
+    confirmedWithout += free.outcome == RoiOutcome::Confirmed;
+    EXPECT_EQ(free.stats.get(Counter::FarRois), 0u);
+    const RoiRun run = runScene(scene, 0, -1, true);
+    EXPECT_EQ(run.outcome, RoiOutcome::Rejected) << "yaw " << box.yawRad;
+    EXPECT_TRUE(run.detections.empty());
+    EXPECT_EQ(run.stats.get(Counter::FarRois), 1u) << "yaw " << box.yawRad;
+    EXPECT_EQ(run.stats.get(Counter::Clusters), 0u) << "no cluster is examined";
+    EXPECT_GT(run.stats.get(Counter::PointsUsed), 0u) << "the points were seen";
+  }
+  EXPECT_GE(confirmedWithout, 3);
+  // Nearer (4.2 m range) the same test does not fire.
+  SynthBox near;
+  near.classId = 2;
+  near.lengthM = 1.2f;
+  const RoiRun run = runScene(sceneWithBrick(3.5f, 1.0f, near), 0, -1, true);
+  EXPECT_EQ(run.stats.get(Counter::FarRois), 0u);
+  EXPECT_EQ(run.outcome, RoiOutcome::Confirmed);
+}
+
 // A colour box too small to hold its class's top face at the depth seen through it is
 // dropped before any plane or cluster work (step 1b): a speck in the middle of a red top at
 // 1.2 m is counted as too small, while the brick's own box, over a spread of distances
