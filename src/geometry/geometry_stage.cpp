@@ -54,6 +54,10 @@ constexpr float kLevelModeWindow = 0.15f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
 constexpr float kLowTopSlackM = 0.01f;
 constexpr int kMinTopPoints = 8;
+// Step 10a: at the image's border where "down" runs out of the image, the points at the
+// border that leave a top whole, as a fraction of the grid cells across a brick's width (a
+// whole top near it: 0.1-0.9 of them, at corners fewer; one cut across it: 1.0-1.6).
+constexpr float kImageSideFrac = 0.5f;
 // A 1% quantile of a uniformly sampled edge blurred by Gaussian noise of sigma lies about
 // this many sigma outside the edge (solved numerically for side/sigma around 10).
 constexpr float kEdgeBlurSigmas = 0.9f;
@@ -993,21 +997,75 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     const float margin = static_cast<float>(params_.edgeMarginPx);
     const float cw = static_cast<float>(calib.color.width - 1) - margin;
     const float ch = static_cast<float>(calib.color.height - 1) - margin;
-    // Once one point is at a border the cluster is partial: the rest need no look.
+    // A point within the margin of the image's border, or beside a cell outside the colour
+    // box, says the top may go on beyond what is seen. One exception: the image's border on
+    // the side where "down" runs out of the image (the bottom, for a camera looking down).
+    // There a whole top's near side face runs out of the image below it, and the upper band
+    // of that face passes the near-top test (within half the height tolerance plus a sigma
+    // of the top: 5 cm at 3 m), so a top whose near edge comes within a few pixels of the
+    // bottom had points at the border too. Such points only count: the top is partial when
+    // they are more than kImageSideFrac of the cells across a brick's width (a top cut by
+    // that border has a row of them the width of the cut). Any other side (the colour box's
+    // border inside the image, or an image border that "down" does not cross: a top's far
+    // edge meets the image's top with no side face between) makes it partial at once, as
+    // before. The side is the colour box's side nearest the point's own pixel (a cell
+    // outside the box has none).
+    const float roiX0 = static_cast<float>(request.colorRoi[0]), roiY0 = static_cast<float>(request.colorRoi[1]);
+    const float roiX1 = static_cast<float>(request.colorRoi[2]), roiY1 = static_cast<float>(request.colorRoi[3]);
+    const bool imageSide[4] = {request.colorRoi[0] <= 0, request.colorRoi[1] <= 0,
+                               request.colorRoi[2] >= calib.color.width - 1, request.colorRoi[3] >= calib.color.height - 1};
+    // The side of the image the point is nearest to, given that it is at the image's border
+    // (-1: a side of the box inside the image).
+    const auto imageSideOf = [&](const Point2f& px) {
+      const float d[4] = {px.x - roiX0, px.y - roiY0, roiX1 - px.x, roiY1 - px.y};
+      int side = 0;
+      for (int k = 1; k < 4; ++k)
+        if (d[k] < d[side]) side = k;
+      return imageSide[side] ? side : -1;
+    };
+    // Whether "down" from point i runs out of the image through `side`.
+    const auto downRunsOut = [&](std::uint32_t i, int side) {
+      const Point3f& p = points_[i];
+      const Point3f below{p.x - dims.heightM * ground_.n[0], p.y - dims.heightM * ground_.n[1],
+                          p.z - dims.heightM * ground_.n[2]};
+      float bu = 0, bv = 0;
+      reg_.depthPointToColor(below, &bu, &bv);
+      const float du = bu - colorPx_[i].x, dv = bv - colorPx_[i].y;
+      const float outwards[4] = {-du, -dv, du, dv};  // through the left, top, right, bottom side
+      return outwards[side] > 0;
+    };
+    int atImageSide = 0;
     for (std::size_t k = begin; k < end && !partial; ++k) {
       const std::uint32_t i = order_[k];
       if (!ofTop(i)) continue;
       const Point2f& px = colorPx_[i];
-      if (px.x < margin || px.y < margin || px.x > cw || px.y > ch) partial = true;
-      // The four neighbours: off the grid, or a cell outside the colour box.
       const int cell = static_cast<int>(cellOf_[i]);
       const int gx = cell % gridW_, gy = cell / gridW_;
       const std::int32_t* const c = cells_.data() + cell;
       const auto w = static_cast<std::ptrdiff_t>(gridW_);
-      if (gx == 0 || c[-1] == PointGrid::kOutside || gx + 1 >= gridW_ || c[1] == PointGrid::kOutside || gy == 0 ||
-          c[-w] == PointGrid::kOutside || gy + 1 >= gridH_ || c[w] == PointGrid::kOutside)
+      // Off the grid: partial.
+      if (gx == 0 || gx + 1 >= gridW_ || gy == 0 || gy + 1 >= gridH_) {
         partial = true;
+        break;
+      }
+      // Within the margin of the image's border, or beside a cell outside the colour box.
+      const bool atMargin = px.x < margin || px.y < margin || px.x > cw || px.y > ch;
+      const bool besideOutside = c[-1] == PointGrid::kOutside || c[1] == PointGrid::kOutside ||
+                                 c[-w] == PointGrid::kOutside || c[w] == PointGrid::kOutside;
+      if (!atMargin && !besideOutside) continue;
+      const int side = imageSideOf(px);
+      if (side < 0 && !atMargin) {
+        partial = true;  // the colour box's border inside the image
+        break;
+      }
+      if (side >= 0 && downRunsOut(i, side)) {
+        ++atImageSide;
+      } else {
+        partial = true;
+      }
     }
+    const float widthCells = dims.widthM * static_cast<float>(calib.depth.fx) / (zc * static_cast<float>(stride_));
+    if (static_cast<float>(atImageSide) > kImageSideFrac * widthCells) partial = true;
   }
 
   // Step 10c: outline in the ground plane. The minimum-area rectangle of the convex hull

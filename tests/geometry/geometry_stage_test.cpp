@@ -767,6 +767,84 @@ TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
   EXPECT_EQ(run.outcome, RoiOutcome::Confirmed);
 }
 
+// The lowest and highest image row of box i's top face, and the lowest of the whole box.
+void topRows(const SynthScene& scene, std::size_t i, float* topMinV, float* topMaxV, float* boxMaxV) {
+  const SynthBox& k = scene.boxes[i];
+  const float c = std::cos(k.yawRad), s = std::sin(k.yawRad);
+  *topMinV = 1e9f;
+  *topMaxV = *boxMaxV = -1e9f;
+  for (int corner = 0; corner < 8; ++corner) {
+    const float la = ((corner & 1) ? 0.5f : -0.5f) * k.lengthM, lb = ((corner & 2) ? 0.5f : -0.5f) * k.widthM;
+    const bool top = (corner & 4) != 0;
+    const Point3f p = scene.at(k.a + c * la - s * lb, k.b + s * la + c * lb, k.baseM + (top ? k.heightM : 0.0f));
+    const Eigen::Vector3f pc = transformPoint(scene.calib.depthToColor, Eigen::Vector3f(p.x, p.y, p.z));
+    const float v = projectPoint(scene.calib.color, pc).y();
+    if (top) {
+      *topMinV = std::min(*topMinV, v);
+      *topMaxV = std::max(*topMaxV, v);
+    }
+    *boxMaxV = std::max(*boxMaxV, v);
+  }
+}
+
+// Step 10a at the image's border. A whole top whose near edge comes within a grid cell of the
+// image's bottom (beyond the 2 px margin), its side face running out of the image, is
+// confirmed: cells beyond the image beside a few noise-lifted side-face points do not make it
+// partial (with them counted as the colour box's border, none of these is confirmed). A top
+// cut by the bottom border stays partial; a whole one as near the top border is confirmed.
+TEST(GeometryStage, ATopNearTheImageBottomIsWholeAndOneCutThereIsNot) {
+  int near = 0, nearConfirmed = 0, cut = 0, cutConfirmed = 0, atTop = 0, atTopConfirmed = 0;
+  const int height = test::d435Calibration().color.height;
+  for (int k = 0; k < 400 && (near < 8 || cut < 8 || atTop < 8); ++k) {
+    SynthBox red;
+    red.yawRad = 0.3f + 0.2f * static_cast<float>(k % 5);
+    SynthScene scene = sceneWithBrick(2.5f, 0.55f, red);
+    scene.boxes[0].a = -0.6f + 0.3f * static_cast<float>(k % 5);
+    scene.boxes[0].b = 1.7f + 0.004f * static_cast<float>(k / 5);
+    scene.seed = static_cast<std::uint64_t>(900 + k);
+    float topMinV = 0, topMaxV = 0, boxMaxV = 0;
+    topRows(scene, 0, &topMinV, &topMaxV, &boxMaxV);
+    const bool whole = topMaxV > static_cast<float>(height) - 6.0f && topMaxV < static_cast<float>(height) - 3.5f &&
+                       boxMaxV > static_cast<float>(height) + 2.0f;
+    const bool isCut = topMaxV > static_cast<float>(height) + 8.0f && topMinV < static_cast<float>(height) - 30.0f;
+    if ((whole && near < 8) || (isCut && cut < 8)) {
+      const RoiRun run = runScene(scene, 0, -1, true);
+      const bool confirmed = run.outcome == RoiOutcome::Confirmed && !run.detections.empty();
+      if (whole) {
+        ++near;
+        nearConfirmed += confirmed ? 1 : 0;
+        if (confirmed) {
+          EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(0)), 0.03f);
+        }
+      } else {
+        ++cut;
+        cutConfirmed += confirmed ? 1 : 0;
+        EXPECT_GT(run.stats.get(Counter::RejectedPartial), 0u);
+      }
+    }
+    // The same brick at the image's top, its far edge as near the border: no side face lies
+    // beyond that edge, and the top is whole.
+    SynthScene high = sceneWithBrick(2.0f, 0.8f, red);
+    high.boxes[0].a = scene.boxes[0].a;
+    high.boxes[0].b = 3.78f + 0.002f * static_cast<float>(k / 5);
+    high.seed = scene.seed;
+    topRows(high, 0, &topMinV, &topMaxV, &boxMaxV);
+    if (atTop < 8 && topMinV > 3.5f && topMinV < 6.0f) {
+      ++atTop;
+      const RoiRun run = runScene(high, 0, -1, true);
+      atTopConfirmed += run.outcome == RoiOutcome::Confirmed ? 1 : 0;
+    }
+  }
+  std::printf("[ image border ] near the bottom %d/%d confirmed, cut there %d/%d, near the top %d/%d\n",
+              nearConfirmed, near, cutConfirmed, cut, atTopConfirmed, atTop);
+  ASSERT_GE(near, 6);
+  ASSERT_GE(cut, 6);
+  ASSERT_GE(atTop, 6);
+  EXPECT_GE(nearConfirmed, near - 1);
+  EXPECT_EQ(cutConfirmed, 0);
+  EXPECT_GE(atTopConfirmed, atTop - 1);
+}
+
 // A colour box too small to hold its class's top face at the depth seen through it is
 // dropped before any plane or cluster work (step 1b): a speck in the middle of a red top at
 // 1.2 m is counted as too small, while the brick's own box, over a spread of distances
