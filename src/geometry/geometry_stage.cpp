@@ -167,6 +167,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   topSilhouettes_.init(2 * static_cast<std::size_t>(maxClusters_));
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
   cursor_.init(static_cast<std::size_t>(maxClusters_));
+  clusterSize_.init(roiCap);  // cluster() numbers at most one cluster a point
   flat_.init(roiCap);
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
@@ -736,9 +737,33 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
                                           Span<const std::uint32_t>(candidates_.data(), candidates));
 
   // Step 9: group the points by cluster (counting sort, O(n)); clusters beyond the
-  // capacity are counted and skipped.
-  const int kept = std::min(clusters, maxClusters_);
-  if (clusters > kept) stats.add(Counter::DroppedClusters, static_cast<std::uint32_t>(clusters - kept));
+  // capacity are counted and skipped. Clusters under minClusterPoints are never tested
+  // (step 10), and noise leaves many such specks around a far top, so only the others count
+  // against the capacity: they are renumbered 0 .. kept - 1 in their order, the specks -1.
+  clusterSize_.clear();
+  for (int c = 0; c < clusters; ++c) clusterSize_.push(0);
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const std::int32_t c = clusterOf_[cand[k]];
+    if (c >= 0) ++clusterSize_[static_cast<std::size_t>(c)];
+  }
+  int kept = 0;
+  std::uint32_t dropped = 0;
+  for (int c = 0; c < clusters; ++c) {
+    std::int32_t& slot = clusterSize_[static_cast<std::size_t>(c)];  // its size, then its new number
+    if (slot < params_.minClusterPoints) {
+      slot = -1;
+    } else if (kept < maxClusters_) {
+      slot = kept++;
+    } else {
+      slot = -1;
+      ++dropped;
+    }
+  }
+  if (dropped > 0) stats.add(Counter::DroppedClusters, dropped);
+  for (std::size_t k = 0; k < candidates; ++k) {
+    std::int32_t& c = clusterOf_[cand[k]];
+    if (c >= 0) c = clusterSize_[static_cast<std::size_t>(c)];
+  }
   // Only the candidates of step 7 carry a cluster (cluster() labels every other point -1),
   // so both passes run over their list, which is in point order.
   clusterStart_.clear();

@@ -200,6 +200,7 @@ private:
   FixedVector<std::uint32_t> order_;       // points sorted by cluster, then joined pieces (2x capacity)
   FixedVector<std::uint32_t> clusterStart_;  // first entry of each cluster in order_
   FixedVector<std::uint32_t> cursor_;        // fill position of each cluster
+  FixedVector<std::int32_t> clusterSize_;    // step 9: each cluster's size, then its number
   // A cluster that failed on its own (step 10f): its range in order_ and its outline's
   // bounding box in ground coordinates (e1, e2).
   struct Piece {

@@ -845,6 +845,46 @@ TEST(GeometryStage, ATopNearTheImageBottomIsWholeAndOneCutThereIsNot) {
   EXPECT_GE(atTopConfirmed, atTop - 1);
 }
 
+// Clusters too small to be tested (specks of the class's colour at a top's height, which noise
+// leaves around far tops) do not count against capacities.maxClusters: with room for two
+// clusters, a brick behind three specks (numbered before it, nearer the image's top) is
+// still tested and confirmed, and no cluster is counted as dropped.
+TEST(GeometryStage, SpecksDoNotTakeTheClusterCapacity) {
+  SynthBox red;
+  SynthScene scene = sceneWithBrick(1.5f, 0.9f, red);
+  scene.seed = 31;
+  int roi[4];
+  scene.colorRoi(0, roi);
+  for (int k = 0; k < 3; ++k) {
+    SynthBox speck;
+    speck.lengthM = speck.widthM = speck.heightM = 0.02f;
+    speck.baseM = 0.18f;  // at the brick's top height
+    speck.a = scene.boxes[0].a - 0.1f + 0.1f * static_cast<float>(k);
+    speck.b = scene.boxes[0].b + 0.17f;  // beyond the brick's far edge, 6 cm from it
+    scene.boxes.push_back(speck);
+  }
+  Config tight = Config::defaults();
+  tight.capacities.maxClusters = 2;
+  const RoiRun run = runRoi(scene, 0, roi, true, tight);
+  EXPECT_EQ(run.outcome, RoiOutcome::Confirmed);
+  ASSERT_EQ(run.detections.size(), 1u);
+  EXPECT_LT(distance(run.detections[0].centerM, scene.topCenter(0)), 0.02f);
+  EXPECT_EQ(run.stats.get(Counter::DroppedClusters), 0u);
+  // The specks are there: with room for one cluster fewer than the brick needs, it is lost
+  // and counted.
+  Config one = tight;
+  one.capacities.maxClusters = 1;
+  SynthScene two = scene;
+  SynthBox second = scene.boxes[0];
+  second.a += 0.5f;
+  two.boxes.push_back(second);
+  int both[4];
+  unionRoi(two, 0, 4, both);
+  const RoiRun capped = runRoi(two, 0, both, true, one);
+  EXPECT_EQ(capped.detections.size(), 1u);
+  EXPECT_EQ(capped.stats.get(Counter::DroppedClusters), 1u);
+}
+
 // A colour box too small to hold its class's top face at the depth seen through it is
 // dropped before any plane or cluster work (step 1b): a speck in the middle of a red top at
 // 1.2 m is counted as too small, while the brick's own box, over a spread of distances
