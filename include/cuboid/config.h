@@ -33,7 +33,7 @@ struct BrickClass {
 struct ColorParams {
   int minAreaPx = 60;            ///< components smaller than this are dropped
   float polygonEpsilonPx = 3.0f; ///< Douglas-Peucker tolerance
-  int maxPolygonVertices = 16;   ///< more vertices than this = texture (grass), dropped
+  int maxPolygonVertices = 20;   ///< more vertices than this = texture (grass), dropped
   float raggedMinFill = 0.65f;   ///< ... unless the region fills this share of its rectangle
   float voteMaxOverlap = 0.10f;  ///< region voting: drop a candidate covered more than this
   float roiEnlarge = 0.25f;      ///< candidate box grown by this fraction a side for depth

@@ -237,6 +237,45 @@ TEST(ColorStage, ARaggedRegionThatFillsItsRectangleIsNotTexture) {
   EXPECT_EQ(s.get(Counter::TexturedRegions), 1u);
 }
 
+// Two long bricks of one colour lying across each other's end, with plates across their
+// tops, make one region whose outline (the two rectangles, the plate's notch)
+// comes to 17-20 polygon vertices, and it fills under 0.65 of its rectangle: over 16
+// vertices it was texture, and the opening (which leaves the solid blob as it was) then
+// dropped it for its fill, so neither brick had a box (magnets301 f12: 17 vertices, 0.57).
+// Up to 20 it is a candidate; grass is still texture
+// (ARaggedRegionThatFillsItsRectangleIsNotTexture, GrassTextureIsDropped).
+TEST(ColorStage, TwoCrossingBricksWithPlatesAreOneCandidateNotTexture) {
+  Image<Rgb8> img(640, 360);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 330, 140, 430, 44, 0.12, kOrange);
+  test::paintRotatedRect(img, 215, 215, 300, 44, -0.55, kOrange);
+  // Plates across both tops, each leaving a strip of the brick's colour beside it (the side
+  // face below the plate, in view), so that each notches the outline instead of cutting it.
+  test::paintRotatedRect(img, 380 - 6 * std::sin(0.12), 146 - 6 * std::cos(0.12), 26, 36, 0.12, kGrey);
+  test::paintRotatedRect(img, 190 + 6 * std::sin(-0.55), 229 - 6 * std::cos(-0.55), 26, 36, -0.55, kGrey);
+  const auto run = [&](int maxVertices, int* vertices) {
+    Config cfg = Config::defaults();
+    cfg.color.maxPolygonVertices = maxVertices;
+    ColorStage stage;
+    EXPECT_TRUE(stage.configure(cfg, 640, 360).isOk());
+    FrameStats s;
+    int found = 0;
+    for (const Candidate& c : runOnce(stage, img, s)) {
+      if (c.classId != 3 || c.areaPx < 20000) continue;
+      ++found;
+      *vertices = c.polygonVertices;
+    }
+    return found;
+  };
+  int vertices = 0;
+  ASSERT_EQ(run(1000, &vertices), 1);
+  std::printf("[ crossing bricks ] %d polygon vertices\n", vertices);
+  EXPECT_GT(vertices, 16);
+  EXPECT_LE(vertices, Config::defaults().color.maxPolygonVertices);
+  EXPECT_EQ(run(Config::defaults().color.maxPolygonVertices, &vertices), 1);
+  EXPECT_EQ(run(16, &vertices), 0) << "the old limit drops it";
+}
+
 // Step 3e: sand under a warm white balance gives one pixel in three the orange label. An
 // orange brick lying there merges with those specks into one region whose outline is
 // ragged and which fills little of its rectangle: texture (step 3b). Opened, the specks
