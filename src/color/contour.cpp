@@ -208,48 +208,42 @@ RotatedRect minAreaRectOfRows(int y0, Span<const std::int32_t> rowMin, Span<cons
   if (rows == 0 || rowMax.size() != rows || hull.size() < 4 * (rows + 1) + 1) return rect;
   // Step 1: corner points in doubled coordinates (a pixel edge at x - 0.5 becomes 2x - 1, so
   // everything stays integer and exact). Level k is the horizontal line between rows k-1
-  // and k; only its outermost corners can be hull vertices. Sorted by (y, x) by construction.
-  const std::size_t m = 2 * (rows + 1);
-  auto point = [&](std::size_t i) {
-    const std::size_t k = i / 2;
-    std::int32_t lo = 0, hi = 0;
-    if (k == 0) {
-      lo = rowMin[0];
-      hi = rowMax[0];
-    } else if (k == rows) {
-      lo = rowMin[rows - 1];
-      hi = rowMax[rows - 1];
-    } else {
-      lo = rowMin[k - 1] < rowMin[k] ? rowMin[k - 1] : rowMin[k];
-      hi = rowMax[k - 1] > rowMax[k] ? rowMax[k - 1] : rowMax[k];
-    }
-    const std::int32_t y = 2 * (y0 + static_cast<std::int32_t>(k)) - 1;
-    return (i & 1) == 0 ? PointI{2 * lo - 1, y} : PointI{2 * hi + 1, y};
+  // and k; only its outermost corners can be hull vertices: left(k) and right(k), at the
+  // same height, left(k) strictly left of right(k). In (y, x) order they are left(0),
+  // right(0), left(1), right(1), ...
+  auto levelY = [&](std::size_t k) { return 2 * (y0 + static_cast<std::int32_t>(k)) - 1; };
+  auto left = [&](std::size_t k) {
+    const std::int32_t lo = k == 0      ? rowMin[0]
+                            : k == rows ? rowMin[rows - 1]
+                                        : (rowMin[k - 1] < rowMin[k] ? rowMin[k - 1] : rowMin[k]);
+    return PointI{2 * lo - 1, levelY(k)};
   };
-  // Step 2: Andrew's monotone chain, both halves, collinear points dropped.
+  auto right = [&](std::size_t k) {
+    const std::int32_t hi = k == 0      ? rowMax[0]
+                            : k == rows ? rowMax[rows - 1]
+                                        : (rowMax[k - 1] > rowMax[k] ? rowMax[k - 1] : rowMax[k]);
+    return PointI{2 * hi + 1, levelY(k)};
+  };
+  // Step 2: Andrew's monotone chain over the points in (y, x) order, collinear points
+  // dropped: the forward half runs from left(0) down the right side to right(rows), the
+  // backward half from there up the left side to left(0). A point left(k), k > 0, lies
+  // strictly left of right(k) at the same height and so is never a vertex of the right
+  // side, nor is right(k), k < rows, of the left side; the chain of a set is its convex hull
+  // side, which these points cannot change, so each half walks only its own side's points
+  // (and the shared ends): the same vertices as walking all of them, for half the work.
   std::size_t h = 0;
-  for (std::size_t i = 0; i < m; ++i) {
-    const PointI p = point(i);
-    while (h >= 2 && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
+  auto add = [&](PointI p, std::size_t base) {
+    while (h >= base && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
     hull[h++] = p;
-  }
-  for (std::size_t i = m - 1, t = h + 1; i-- > 0;) {
-    const PointI p = point(i);
-    while (h >= t && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
-    hull[h++] = p;
-  }
+  };
+  add(left(0), 2);
+  for (std::size_t k = 0; k <= rows; ++k) add(right(k), 2);
+  for (std::size_t k = rows + 1, t = h + 1; k-- > 0;) add(left(k), t);
   --h;  // the first point was appended again at the end
-  // The chain's orientation depends on the sort order; make it counter-clockwise in the
-  // math sense (interior on the left of each edge) for the calipers below.
-  std::int64_t area2 = 0;
-  for (std::size_t i = 0; i < h; ++i) area2 += cross(PointI{0, 0}, hull[i], hull[(i + 1) % h]);
-  if (area2 < 0) {
-    for (std::size_t i = 0, j = h - 1; i < j; ++i, --j) {
-      const PointI tmp = hull[i];
-      hull[i] = hull[j];
-      hull[j] = tmp;
-    }
-  }
+  // The chain runs along the top to the right, down the right side, back along the bottom
+  // and up the left side: for every non-empty row set (a hull of positive area) that is
+  // counter-clockwise in the math sense of (x, y) (clockwise on screen, y pointing down),
+  // interior on the left of each edge, as the calipers below need; no orientation test.
 
   // Step 3: rotating calipers. For each hull edge e the rectangle has one side on e; the
   // vertices extreme along e (max, min) and farthest from e move forward monotonically as
