@@ -484,7 +484,8 @@ std::uint32_t ClassTable::preTestMask16(const std::uint8_t* rgb48) const {
   return maybeMask(loadChannels(rgb48), preTestConsts(preTest_));
 }
 
-void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const {
+void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels,
+                            RowSpan* spans) const {
   if (rgb.empty() || labels.empty() || rgb.width != labels.width || rgb.height != labels.height) return;
   const int w = rgb.width;
   const std::uint32_t* const cellBase = cellBase_;
@@ -498,29 +499,55 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   // it keeps failing (ground of a brick's hue, or near a brick) it is skipped for the next 1,
   // 2, 4, ... kMaxBackoff chunks after each failure, and the backoff is halved after each
   // rejection (a reset to 0 tested too many chunks where rejections are sparse).
+  // A row's span (spans) is kept by the chunks that pass the pre-test, not per chunk: it runs
+  // from the first looked-up chunk (lo; w while there is none) to the end of the last (hi),
+  // which is a passing chunk or the end of the skips after one. Skips left over from the row
+  // above are looked up from column 0. Rejected chunks are zero.
   int skip = 0, backoff = 0;
   for (int y = 0; y < rgb.height; ++y) {
     const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
     std::uint8_t* const out = labels.row(y);
-    int x = 0;
-    for (; x + kChunk <= w; x += kChunk, in += 3 * kChunk) {
+    int lo = w, hi = 0;
+    if (!pre.enabled) {
+      lo = 0;
+      hi = w;
+    } else if (skip > 0) {
+      lo = 0;
+      hi = skip * kChunk;
+    }
+    // (The chunk loop steps a pointer only; the column is formed where a chunk passes.)
+    std::uint8_t* o = out;
+    std::uint8_t* const chunksEnd = out + (w - w % kChunk);
+    for (; o != chunksEnd; o += kChunk, in += 3 * kChunk) {
       const Channels p = loadChannels(in);
       if (pre.enabled) {
         if (skip > 0) {
           --skip;
         } else if (maybeMask(p, consts) == 0) {
           backoff >>= 1;
-          storeZeros(out + x);
+          storeZeros(o);
           continue;
         } else {
           backoff = backoff == 0 ? 1 : (backoff < kMaxBackoff ? 2 * backoff : kMaxBackoff);
           skip = backoff;
+          const int x = static_cast<int>(o - out);
+          lo = lo < x ? lo : x;
+          hi = x + kChunk * (1 + skip);
         }
       }
       chunkIndices(p, ix);
-      lookupChunk(ix, cellBase, blocks, out + x);
+      lookupChunk(ix, cellBase, blocks, o);
     }
-    for (; x < w; ++x, in += 3) out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
+    int x = static_cast<int>(o - out);
+    hi = hi < x ? hi : x;  // skips may run on into the next row
+    for (; x < w; ++x, in += 3) {
+      out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
+      if (out[x] != 0) {
+        lo = lo < x ? lo : x;
+        hi = x + 1;
+      }
+    }
+    if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
   }
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "color/hsv.h"
+#include "color/row_span.h"
 #include "cuboid/config.h"
 #include "cuboid/image_view.h"
 #include "cuboid/status.h"
@@ -63,7 +64,11 @@ public:
   }
 
   /// Labels a whole image into `labels` (same size; else nothing is written). No heap.
-  void labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels) const;
+  /// With `spans` (height entries), spans[y] receives the columns of row y that were looked
+  /// up (from the first to the last chunk not rejected by the pre-test, and the tail's
+  /// non-zero labels): all labels of the row outside it are 0.
+  void labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels,
+                  RowSpan* spans = nullptr) const;
   /// YUYV input (width in pixels, even). Returns false (nothing written) on a size mismatch
   /// or an odd width.
   bool labelYuyvImage(const ImageView<const std::uint8_t>& yuyv, const ImageView<std::uint8_t>& labels) const;

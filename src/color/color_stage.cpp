@@ -38,6 +38,8 @@ Status ColorStage::configure(const Config& config, int width, int height) {
   width_ = width;
   height_ = height;
   classMap_.allocate(width, height);
+  rowSpans_.init(static_cast<std::size_t>(height));
+  openedSpans_.init(static_cast<std::size_t>(height));
   eroded_.allocate(width, height);
   spread_.allocate(width, height);
   member_.allocate(width, height);
@@ -148,6 +150,16 @@ void ColorStage::openTextured(FrameStats& stats) {
   // Both are separable, 3 in a row then 3 in a column, in byte loops the compiler turns
   // into vector code: spread_ holds the row step, eroded_ the erosion.
   int rowFirst = height_, rowLast = -1;  // the rows the boxes span, all that opened_ may hold
+  // ... and in each of them the columns from the first box's left edge to the last's right.
+  RowSpan* const spans = openedSpans_.data();
+  for (const Textured& t : textured_)
+    for (int y = t.bbox[1]; y <= t.bbox[3]; ++y) spans[y] = RowSpan{width_, 0};
+  for (const Textured& t : textured_) {
+    for (int y = t.bbox[1]; y <= t.bbox[3]; ++y) {
+      spans[y].x0 = std::min(spans[y].x0, t.bbox[0]);
+      spans[y].x1 = std::max(spans[y].x1, t.bbox[2] + 1);
+    }
+  }
   for (const Textured& t : textured_) {
     const auto label = static_cast<std::uint8_t>(t.classId + 1);
     const int x0 = t.bbox[0], y0 = t.bbox[1], y1 = t.bbox[3];
@@ -218,7 +230,7 @@ void ColorStage::openTextured(FrameStats& stats) {
   }
   stats.add(Counter::OpenedRegions, static_cast<std::uint32_t>(textured_.size()));
   const ComponentLabeler::Counts counts =
-      openedLabeler_.label(opened_.view().asConst(), params_.minAreaPx, rowFirst, rowLast);
+      openedLabeler_.label(opened_.view().asConst(), params_.minAreaPx, rowFirst, rowLast, spans);
   stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));
   if (counts.truncated) stats.add(Counter::UnopenedRegions);  // never seen: see configure()
   openedIdBase_ = static_cast<int>(labeler_.components().size());
@@ -349,10 +361,15 @@ Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats)
   if (width_ == 0) return kept_.span();
 
   // Step 1: class labels, a few table reads a pixel (RGB recordings or the camera's YUYV).
+  // An RGB frame also gives each row's span of looked-up columns, all step 2 reads.
   bool ok = false;
+  const RowSpan* spans = nullptr;
   if (frame.colorFormat == ColorFormat::Rgb8) {
     ok = !frame.rgb.empty() && frame.rgb.width == width_ && frame.rgb.height == height_;
-    if (ok) table_.labelImage(frame.rgb, classMap_.view());
+    if (ok) {
+      table_.labelImage(frame.rgb, classMap_.view(), rowSpans_.data());
+      spans = rowSpans_.data();
+    }
   } else {
     ok = table_.labelYuyvImage(frame.yuyv, classMap_.view());
   }
@@ -361,7 +378,7 @@ Span<const Candidate> ColorStage::process(const Frame& frame, FrameStats& stats)
   }
 
   // Step 2: connected components of all classes at once; small regions get no id.
-  const ComponentLabeler::Counts counts = labeler_.label(classMap_.view().asConst(), params_.minAreaPx);
+  const ComponentLabeler::Counts counts = labeler_.label(classMap_.view().asConst(), params_.minAreaPx, 0, -1, spans);
   stats.add(Counter::ColorComponents, static_cast<std::uint32_t>(counts.found));
   stats.add(Counter::SmallRegions, static_cast<std::uint32_t>(counts.small));
   stats.add(Counter::DroppedComponents, static_cast<std::uint32_t>(counts.dropped));

@@ -37,6 +37,7 @@ struct Candidate {
 /// Pipeline of process() (numbered as in color_stage.cpp):
 ///  1. label every pixel with its class (ClassTable: exact HSV boxes, a few table reads a pixel);
 ///  2. 8-connected components per class (ComponentLabeler), regions < minAreaPx dropped;
+///     of each row it reads only the span step 1 looked up (RowSpan; the rest is 0);
 ///     the stage reads regions through their runs and the class map only, so the labeller's
 ///     32-bit component map is painted only when componentMap() is called (debug, tests);
 ///  3. outer contour -> Douglas-Peucker polygon; more than maxPolygonVertices = texture
@@ -112,6 +113,7 @@ private:
   int width_ = 0, height_ = 0;
   ClassTable table_;
   Image<std::uint8_t> classMap_;
+  FixedVector<RowSpan> rowSpans_;   ///< step 1: each row's columns that may hold labels
   ComponentLabeler labeler_;
   /// Step 3e: the textured regions (class, box), their opened pixels and their components.
   struct Textured {
@@ -124,6 +126,7 @@ private:
   Image<std::uint8_t> spread_;   ///< the row step of the erosion and dilation, likewise
   Image<std::uint8_t> member_;   ///< 1: the region being opened, 2: small regions of its class; likewise
   Image<std::uint8_t> opened_;   ///< zero outside the boxes of the frame being processed
+  FixedVector<RowSpan> openedSpans_;  ///< step 3e: each row's columns the boxes cover
   ComponentLabeler openedLabeler_;
   int openedIdBase_ = 0;         ///< componentId of the first region found in step 3e
   FixedVector<PointI> contour_;

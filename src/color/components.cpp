@@ -97,14 +97,15 @@ inline std::uint64_t nonZeroBytes(std::uint64_t diff) {
 
 }  // namespace
 
-std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t n) {
+std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t n, int x0, int x1) {
   // Runs of equal non-zero labels, left to right. A run starts or ends only where a label
   // differs from its left neighbour, so the row is read eight labels at a time and only those
   // boundaries are visited (one step per boundary, none per pixel): a uniform word, which is
   // most of a frame whether background or a brick's inside, costs one compare.
-  const int w = width_;
+  // Column x0 - 1 counts as 0 (as the column left of the row does), column x1 likewise.
+  const int w = x1;
   std::uint8_t cur = 0;  // label of the segment being walked (0 = background)
-  int start = 0;         // its first column
+  int start = x0;        // its first column
   auto boundary = [&](int x) {
     if (cur != 0) {
       runs_[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(x - 1), cur};
@@ -114,7 +115,7 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
     cur = row[x];
     start = x;
   };
-  int x = 0;
+  int x = x0;
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   // Little endian: byte k of the word is column x + k, so (word << 8) | cur holds each
   // column's left neighbour and the XOR's non-zero bytes are the boundaries, lowest first.
@@ -149,7 +150,7 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
 }
 
 ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint8_t>& classMap, int minAreaPx,
-                                                 int rowFirst, int rowLast) {
+                                                 int rowFirst, int rowLast, const RowSpan* spans) {
   Counts counts;
   statCount_ = 0;
   if (!runs_) return counts;
@@ -170,7 +171,12 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   for (int y = 0; y < height_; ++y) {
     rowStart_[y] = n;
     if (y < first || y > last || counts.truncated) continue;  // an empty row: nothing to merge either
-    n = extractRuns(classMap.row(y), n);
+    int x0 = 0, x1 = w;
+    if (spans != nullptr) {
+      x0 = spans[y].x0 > 0 ? spans[y].x0 : 0;
+      x1 = spans[y].x1 < w ? spans[y].x1 : w;
+    }
+    n = x0 < x1 ? extractRuns(classMap.row(y), n, x0, x1) : n;
     if (n > runCap_) {
       // Only with minRunLength > 1 and a map that breaks it: this row and the rest are empty.
       n = rowStart_[y];

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "color/row_span.h"
 #include "cuboid/image_view.h"
 #include "cuboid/span.h"
 #include "cuboid/status.h"
@@ -66,8 +67,10 @@ public:
   /// no id. Deterministic: ids follow the raster order of each region's first pixel.
   /// Only rows rowFirst..rowLast (clipped to the image; rowLast < 0: to the last row) are
   /// read: the others count as empty (no runs), which saves their scan when the caller knows
-  /// they hold no label.
-  Counts label(const ImageView<const std::uint8_t>& classMap, int minAreaPx, int rowFirst = 0, int rowLast = -1);
+  /// they hold no label. Likewise with `spans` (height entries, e.g. from
+  /// ClassTable::labelImage) only columns spans[y] of row y are read (clipped to the image).
+  Counts label(const ImageView<const std::uint8_t>& classMap, int minAreaPx, int rowFirst = 0, int rowLast = -1,
+               const RowSpan* spans = nullptr);
 
   /// Regions with an id, by id. Valid until the next label().
   Span<const ComponentStats> components() const { return Span<const ComponentStats>(stats_.get(), statCount_); }
@@ -100,8 +103,9 @@ private:
     std::int32_t parent;  ///< parent run; a root is its own parent and has the smallest index of its set
     std::int32_t size;    ///< pixels of the set (meaningful at the root)
   };
-  /// Appends the runs of one class-map row at index n (uf_ singletons); returns the new count.
-  std::int32_t extractRuns(const std::uint8_t* row, std::int32_t n);
+  /// Appends the runs of columns [x0, x1) of one class-map row at index n (uf_ singletons),
+  /// the columns outside counting as 0; returns the new count.
+  std::int32_t extractRuns(const std::uint8_t* row, std::int32_t n, int x0, int x1);
   std::int32_t find(std::int32_t i);
   void unite(std::int32_t a, std::int32_t b);
 

@@ -134,12 +134,21 @@ void checkImage(const ClassTable& t, int width, int height, std::size_t stride, 
   const ImageView<const Rgb8> in{width, height, stride, reinterpret_cast<const Rgb8*>(buf.data())};
   const std::size_t labStride = static_cast<std::size_t>(width + 3);
   const ImageView<std::uint8_t> out{width, height, labStride, lab.data()};
-  t.labelImage(in, out);
+  std::vector<RowSpan> spans(static_cast<std::size_t>(height), RowSpan{-7, -7});
+  t.labelImage(in, out, spans.data());
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* row = buf.data() + static_cast<std::size_t>(y) * stride;
-    for (int x = 0; x < width; ++x)
+    // Every label outside the row's span is 0 (the labeller reads only the span).
+    const RowSpan span = spans[static_cast<std::size_t>(y)];
+    ASSERT_TRUE(span.x0 >= 0 && span.x1 <= width && (span.x0 < span.x1 || (span.x0 == 0 && span.x1 == 0)))
+        << "row " << y << " span " << span.x0 << ".." << span.x1;
+    for (int x = 0; x < width; ++x) {
       ASSERT_EQ(out.at(x, y), t.labelRgb(row[3 * x], row[3 * x + 1], row[3 * x + 2]))
           << "w " << width << " stride " << stride << " at " << x << "," << y;
+      if (x < span.x0 || x >= span.x1) {
+        ASSERT_EQ(out.at(x, y), 0) << "label outside the span at " << x << "," << y;
+      }
+    }
     for (int x = width; x < width + 3; ++x) ASSERT_EQ(lab[static_cast<std::size_t>(y) * labStride + x], 0xEE) << "wrote past the row";
   }
 }
@@ -154,6 +163,33 @@ TEST(ClassTablePreTest, ImagesOfAnyWidthAndStrideEqualPerPixelLookup) {
       checkImage(t, width, 9, 3 * static_cast<std::size_t>(width) + 7, seed++);  // odd stride
     }
   }
+}
+
+// The spans of grey ground with a red patch: a row of ground only has none; a row through
+// the patch spans from the first chunk it looked up, the patch's, to the end of the last,
+// at most kMaxBackoff (16) chunks after the patch; a patch in the row's tail (not a whole
+// chunk) spans just its pixels.
+TEST(ClassTablePreTest, RowSpansHoldTheLookedUpChunksOnly) {
+  ClassTable t;
+  ASSERT_TRUE(t.configure(Config::defaults().classes).isOk());
+  ASSERT_TRUE(t.preTest().enabled);
+  const int w = 16 * 40 + 5, h = 6;
+  Image<Rgb8> rgb(w, h);
+  Image<std::uint8_t> lab(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) rgb.at(x, y) = Rgb8{128, 128, 128};
+  for (int x = 100; x < 120; ++x) rgb.at(x, 2) = Rgb8{210, 30, 30};
+  rgb.at(w - 3, 4) = Rgb8{210, 30, 30};
+  std::vector<RowSpan> spans(static_cast<std::size_t>(h), RowSpan{-1, -1});
+  t.labelImage(rgb.view().asConst(), lab.view(), spans.data());
+  EXPECT_EQ(spans[0].x0, 0);
+  EXPECT_EQ(spans[0].x1, 0);
+  EXPECT_EQ(spans[2].x0, 96);  // chunk 6 holds column 100
+  EXPECT_GE(spans[2].x1, 128);
+  EXPECT_LE(spans[2].x1, 128 + 16 * 16);
+  EXPECT_EQ(lab.at(100, 2), 1);  // red, the first class
+  EXPECT_EQ(spans[4].x0, w - 3);
+  EXPECT_EQ(spans[4].x1, w - 2);
 }
 
 TEST(ClassTableYuyv, ImagesOfAnyEvenWidthAndStrideEqualPerPixelLookup) {

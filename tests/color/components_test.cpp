@@ -187,6 +187,51 @@ TEST(Components, ARowWindowIsTheMapWithTheOtherRowsEmpty) {
   }
 }
 
+// Column spans read only their columns: the same as labelling the map with every column
+// outside them cleared (the colour stage passes labelImage's spans, and step 3e its boxes').
+// Spans start and end anywhere, also on the row's first or last column, past either border
+// (clipped) or empty, on maps wide enough that a row takes several 16-label steps.
+TEST(Components, ColumnSpansAreTheMapWithTheOtherColumnsEmpty) {
+  std::uint64_t seed = 70;
+  for (int w : {5, 16, 17, 40, 77}) {
+    Grid g = randomGrid(w, 21, 3, 55, true, seed++);
+    test::SplitMix64 rng(seed++);
+    std::vector<RowSpan> spans(static_cast<std::size_t>(g.h));
+    Grid cleared(g.w, g.h);
+    for (int y = 0; y < g.h; ++y) {
+      RowSpan& s = spans[static_cast<std::size_t>(y)];
+      s.x0 = static_cast<std::int32_t>(rng.below(w + 4)) - 2;
+      s.x1 = s.x0 + static_cast<std::int32_t>(rng.below(w + 4));
+      if (y % 5 == 0) s = RowSpan{0, w};
+      if (y % 7 == 3) s = RowSpan{w / 2, w / 2};
+      for (int x = 0; x < w; ++x)
+        cleared.img.at(x, y) = x >= s.x0 && x < s.x1 ? g.img.at(x, y) : std::uint8_t{0};
+    }
+    ComponentLabeler a, b;
+    ASSERT_TRUE(a.configure(g.w, g.h, g.w * g.h).isOk());
+    ASSERT_TRUE(b.configure(g.w, g.h, g.w * g.h).isOk());
+    const ComponentLabeler::Counts ca = a.label(g.img.view().asConst(), 2, 0, -1, spans.data());
+    const ComponentLabeler::Counts cb = b.label(cleared.img.view().asConst(), 2);
+    EXPECT_EQ(ca.found, cb.found);
+    EXPECT_EQ(ca.small, cb.small);
+    ASSERT_EQ(a.components().size(), b.components().size());
+    EXPECT_GT(b.components().size(), 0u);
+    for (std::size_t i = 0; i < a.components().size(); ++i) {
+      EXPECT_EQ(a.components()[i].areaPx, b.components()[i].areaPx);
+      EXPECT_EQ(a.components()[i].sumXX, b.components()[i].sumXX);
+      EXPECT_EQ(a.components()[i].sumXY, b.components()[i].sumXY);
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(a.components()[i].bbox[k], b.components()[i].bbox[k]);
+    }
+    for (int y = 0; y < g.h; ++y) {
+      ASSERT_EQ(a.rowRuns(y).size(), b.rowRuns(y).size()) << "w " << w << " row " << y;
+      for (std::size_t r = 0; r < a.rowRuns(y).size(); ++r) {
+        EXPECT_EQ(a.rowRuns(y)[r].x0, b.rowRuns(y)[r].x0);
+        EXPECT_EQ(a.rowRuns(y)[r].x1, b.rowRuns(y)[r].x1);
+      }
+    }
+  }
+}
+
 // A labeller configured for runs of at least 3 pixels (colour step 3e's opened masks) holds
 // a third of the run table. On maps that keep the promise it finds what the full one does;
 // on one that breaks it (every pixel its own run) it stops at the row that would not fit,
