@@ -118,17 +118,32 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
   int x = x0;
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   // Little endian: byte k of the word is column x + k, so (word << 8) | cur holds each
-  // column's left neighbour and the XOR's non-zero bytes are the boundaries, lowest first.
-  // Sixteen labels a step while nothing changes (one test for two words), then eight.
-  for (; x + 16 <= w; x += 16) {
+  // column's left neighbour (cur is column x - 1's label, 0 at x0) and the XOR's non-zero
+  // bytes are the boundaries, lowest first. Sixteen labels a step while nothing changes (one
+  // test for two words), then eight. Past the first step the neighbours are simply the words
+  // read one column to the left, which costs two loads instead of the shifts and ors.
+  auto boundaries16 = [&](std::uint64_t dLo, std::uint64_t dHi) {
+    for (std::uint64_t m = nonZeroBytes(dLo); m != 0; m &= m - 1) boundary(x + (__builtin_ctzll(m) >> 3));
+    for (std::uint64_t m = nonZeroBytes(dHi); m != 0; m &= m - 1) boundary(x + 8 + (__builtin_ctzll(m) >> 3));
+  };
+  if (x + 16 <= w) {
     std::uint64_t lo, hi;
     std::memcpy(&lo, row + x, 8);
     std::memcpy(&hi, row + x + 8, 8);
-    const std::uint64_t dLo = lo ^ ((lo << 8) | cur);
+    const std::uint64_t dLo = lo ^ (lo << 8);                 // column x0's neighbour is 0
     const std::uint64_t dHi = hi ^ ((hi << 8) | (lo >> 56));  // column x + 8's neighbour is lo's last byte
+    if ((dLo | dHi) != 0) boundaries16(dLo, dHi);
+    x += 16;
+  }
+  for (; x + 16 <= w; x += 16) {
+    std::uint64_t lo, hi, leftLo, leftHi;
+    std::memcpy(&lo, row + x, 8);
+    std::memcpy(&hi, row + x + 8, 8);
+    std::memcpy(&leftLo, row + x - 1, 8);
+    std::memcpy(&leftHi, row + x + 7, 8);
+    const std::uint64_t dLo = lo ^ leftLo, dHi = hi ^ leftHi;
     if ((dLo | dHi) == 0) continue;
-    for (std::uint64_t m = nonZeroBytes(dLo); m != 0; m &= m - 1) boundary(x + (__builtin_ctzll(m) >> 3));
-    for (std::uint64_t m = nonZeroBytes(dHi); m != 0; m &= m - 1) boundary(x + 8 + (__builtin_ctzll(m) >> 3));
+    boundaries16(dLo, dHi);
   }
   for (; x + 8 <= w; x += 8) {
     std::uint64_t word;
