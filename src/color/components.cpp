@@ -47,6 +47,10 @@ Status ComponentLabeler::configure(int width, int height, int maxComponents, int
   uf_.reset(new UfNode[maxRuns]());
   runComp_.reset(new std::int32_t[maxRuns]());
   rowStart_.reset(new std::int32_t[static_cast<std::size_t>(height) + 1]());
+  columnSums_.reset(new ColumnSums[static_cast<std::size_t>(width) + 1]);
+  columnSums_[0] = ColumnSums{0, 0};
+  for (std::int64_t x = 0; x < width; ++x)
+    columnSums_[x + 1] = ColumnSums{columnSums_[x].x + x, columnSums_[x].xx + x * x};
   stats_.reset(new ComponentStats[static_cast<std::size_t>(maxComponents)]());
   statCount_ = 0;
   mapPainted_ = true;
@@ -254,9 +258,11 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
     }
   }
 
-  // Pass 2b: statistics from closed-form run sums, a run at a time. The component map is not
+  // Pass 2b: statistics from run sums, a run at a time: a run's sums of x and x^2 are the
+  // differences of the column sums (configure) at its ends. The component map is not
   // painted here: the colour stage reads regions through their runs (rowRuns) and the class
   // map, so the 4-byte-a-pixel map is only written when someone asks for it (componentMap).
+  const ColumnSums* const sums = columnSums_.get();
   for (int y = 0; y < height_; ++y) {
     const std::int32_t rEnd = rowStart_[y + 1];
     for (std::int32_t r = rowStart_[y]; r < rEnd; ++r) {
@@ -264,10 +270,9 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       if (id < 0) continue;
       const Run run = runs_[r];
       ComponentStats& s = stats_[id];
-      const std::int64_t x0 = run.x0, x1 = run.x1, len = x1 - x0 + 1, yy = y;
-      const std::int64_t sx = (x0 + x1) * len / 2;
-      // sum of k^2 for k = x0..x1 via k(k+1)(2k+1)/6 differences
-      const std::int64_t sxx = x1 * (x1 + 1) * (2 * x1 + 1) / 6 - (x0 - 1) * x0 * (2 * x0 - 1) / 6;
+      const std::int64_t len = run.x1 - run.x0 + 1, yy = y;
+      const std::int64_t sx = sums[run.x1 + 1].x - sums[run.x0].x;
+      const std::int64_t sxx = sums[run.x1 + 1].xx - sums[run.x0].xx;
       if (s.areaPx == 0) s.startY = y;
       s.areaPx += static_cast<int>(len);
       ++s.runs;

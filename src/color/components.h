@@ -115,6 +115,12 @@ private:
   std::unique_ptr<UfNode[]> uf_;
   std::unique_ptr<std::int32_t[]> runComp_;   ///< component id of each run, -1 none
   std::unique_ptr<std::int32_t[]> rowStart_;  ///< first run of each row, height + 1 entries
+  /// Sums of the column numbers below x and of their squares, x = 0..width: a run's sums are
+  /// two differences of these.
+  struct ColumnSums {
+    std::int64_t x, xx;
+  };
+  std::unique_ptr<ColumnSums[]> columnSums_;
   // The lazily painted map (componentMap() is logically const: it only caches).
   mutable std::unique_ptr<std::int32_t[]> paintLo_, paintHi_;  ///< per row: columns painted in map_
   mutable bool mapPainted_ = true;  ///< map_ shows the last label() (true: nothing labelled yet)
