@@ -6,6 +6,17 @@
 
 #include "color/det_math.h"
 
+// CUBOID_CONTOUR_SCALAR forces the scalar twin of the farthest-point scans (to test it on a
+// SIMD machine).
+#if defined(CUBOID_CONTOUR_SCALAR)
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#define CUBOID_CONTOUR_SSE2 1
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#define CUBOID_CONTOUR_NEON 1
+#endif
+
 namespace cuboid {
 namespace {
 
@@ -22,6 +33,113 @@ inline std::int64_t cross(PointI o, PointI a, PointI b) {
 __extension__ typedef __int128 Int128;
 
 inline std::int64_t dot(PointI a, std::int64_t ex, std::int64_t ey) { return a.x * ex + a.y * ey; }
+
+// The Douglas-Peucker scans (simplifyClosedContourCount): of points first..last-1 the one
+// farthest from the point a, or from the line through a in direction (ex, ey); the first of
+// equal ones. The measure is exact in 32 bits: image coordinates lie in 0..32767, so every
+// difference fits 16 bits, and a squared distance px^2 + py^2 or a cross product
+// |ex * py - ey * px| is below 2 * 32767^2 < 2^31. The line's measure is |cross|, which
+// orders the points as cross^2 does. Four points a step with SIMD (SSE2: the differences
+// packed to 16 bits and one multiply-add for both terms; NEON: 32-bit multiplies), lane l
+// keeping its own first maximum; the lanes' maxima are then merged (the larger, and of
+// equal ones the lower index) and the tail is scanned one point at a time.
+struct Farthest {
+  std::size_t at;
+  std::int64_t measure;  ///< -1 for an empty range
+};
+
+template <bool Line>
+inline std::int64_t measureOf(PointI p, PointI a, std::int32_t ex, std::int32_t ey) {
+  const std::int64_t px = p.x - a.x, py = p.y - a.y;
+  if (Line) {
+    const std::int64_t c = ex * py - ey * px;
+    return c < 0 ? -c : c;
+  }
+  return px * px + py * py;
+}
+
+#if defined(CUBOID_CONTOUR_SSE2) || defined(CUBOID_CONTOUR_NEON)
+// Lanes' first maxima merged: the largest, and of equal ones the lowest index.
+inline Farthest mergeLanes(const std::int32_t best[4], const std::int32_t at[4]) {
+  Farthest f{static_cast<std::size_t>(at[0]), best[0]};
+  for (int l = 1; l < 4; ++l) {
+    if (best[l] > f.measure || (best[l] == f.measure && static_cast<std::size_t>(at[l]) < f.at)) {
+      f.measure = best[l];
+      f.at = static_cast<std::size_t>(at[l]);
+    }
+  }
+  return f;
+}
+
+// The vector steps pay from about two of them on; shorter chains are scanned one by one.
+constexpr std::size_t kMinVectorPoints = 8;
+#endif
+
+template <bool Line>
+Farthest farthest(const PointI* pts, std::size_t first, std::size_t last, PointI a, std::int32_t ex, std::int32_t ey) {
+  Farthest f{first, -1};
+  std::size_t k = first;
+#if defined(CUBOID_CONTOUR_SSE2) || defined(CUBOID_CONTOUR_NEON)
+  if (last - first >= kMinVectorPoints) {
+    alignas(16) std::int32_t best[4], at[4];
+#if defined(CUBOID_CONTOUR_SSE2)
+    const __m128i origin = _mm_set_epi32(a.y, a.x, a.y, a.x);
+    // (x, y) pairs of 16-bit differences times (-ey, ex) pairs, or times themselves.
+    const __m128i weights = _mm_set1_epi32(static_cast<int>((static_cast<std::uint32_t>(ex) << 16) |
+                                                            (static_cast<std::uint32_t>(-ey) & 0xFFFFu)));
+    __m128i vBest = _mm_set1_epi32(-1), vAt = _mm_setzero_si128();
+    __m128i index = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(first)), _mm_set_epi32(3, 2, 1, 0));
+    const __m128i four = _mm_set1_epi32(4);
+    for (; k + 4 <= last; k += 4) {
+      const __m128i p01 = _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pts + k)), origin);
+      const __m128i p23 = _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pts + k + 2)), origin);
+      const __m128i d = _mm_packs_epi32(p01, p23);  // exact: the differences fit 16 bits
+      __m128i m;
+      if (Line) {
+        const __m128i c = _mm_madd_epi16(d, weights);
+        const __m128i sign = _mm_srai_epi32(c, 31);
+        m = _mm_sub_epi32(_mm_xor_si128(c, sign), sign);
+      } else {
+        m = _mm_madd_epi16(d, d);
+      }
+      const __m128i gt = _mm_cmpgt_epi32(m, vBest);
+      vBest = _mm_or_si128(_mm_and_si128(gt, m), _mm_andnot_si128(gt, vBest));
+      vAt = _mm_or_si128(_mm_and_si128(gt, index), _mm_andnot_si128(gt, vAt));
+      index = _mm_add_epi32(index, four);
+    }
+    _mm_store_si128(reinterpret_cast<__m128i*>(best), vBest);
+    _mm_store_si128(reinterpret_cast<__m128i*>(at), vAt);
+#else
+    const int32x4_t ax = vdupq_n_s32(a.x), ay = vdupq_n_s32(a.y), vEx = vdupq_n_s32(ex), vEy = vdupq_n_s32(ey);
+    int32x4_t vBest = vdupq_n_s32(-1), vAt = vdupq_n_s32(0);
+    static const std::int32_t kLane[4] = {0, 1, 2, 3};
+    int32x4_t index = vaddq_s32(vdupq_n_s32(static_cast<std::int32_t>(first)), vld1q_s32(kLane));
+    const int32x4_t four = vdupq_n_s32(4);
+    for (; k + 4 <= last; k += 4) {
+      const int32x4x2_t xy = vld2q_s32(&pts[k].x);  // x of four points, y of four points
+      const int32x4_t px = vsubq_s32(xy.val[0], ax), py = vsubq_s32(xy.val[1], ay);
+      const int32x4_t m = Line ? vabsq_s32(vsubq_s32(vmulq_s32(vEx, py), vmulq_s32(vEy, px)))
+                               : vaddq_s32(vmulq_s32(px, px), vmulq_s32(py, py));
+      const uint32x4_t gt = vcgtq_s32(m, vBest);
+      vBest = vbslq_s32(gt, m, vBest);
+      vAt = vbslq_s32(gt, index, vAt);
+      index = vaddq_s32(index, four);
+    }
+    vst1q_s32(best, vBest);
+    vst1q_s32(at, vAt);
+#endif
+    f = mergeLanes(best, at);
+  }
+#endif
+  for (; k < last; ++k) {
+    const std::int64_t m = measureOf<Line>(pts[k], a, ex, ey);
+    if (m > f.measure) {
+      f.measure = m;
+      f.at = k;
+    }
+  }
+  return f;
+}
 
 
 }  // namespace
@@ -129,16 +247,8 @@ int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span
   if (n <= 2) return static_cast<int>(n);
   if (keep.size() < n || stack.size() < 4 * n) return static_cast<int>(n);  // no scratch: unsimplified
   // Step 1: split the loop at the point farthest from the first one.
-  std::size_t far = 0;
-  std::int64_t best = -1;
-  for (std::size_t i = 1; i < n; ++i) {
-    const std::int64_t dx = contour[i].x - contour[0].x, dy = contour[i].y - contour[0].y;
-    const std::int64_t d2 = dx * dx + dy * dy;
-    if (d2 > best) {
-      best = d2;
-      far = i;
-    }
-  }
+  const PointI* const pts = contour.data();
+  const std::size_t far = farthest<false>(pts, 1, n, pts[0], 0, 0).at;
   for (std::size_t i = 0; i < n; ++i) keep[i] = 0;
   keep[0] = 1;
   keep[far] = 1;
@@ -160,36 +270,25 @@ int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span
     const std::size_t j = static_cast<std::size_t>(stack[--top]);
     const std::size_t i = static_cast<std::size_t>(stack[--top]);
     const PointI a = contour[i], b = contour[j % n];
-    const std::int64_t ex = b.x - a.x, ey = b.y - a.y;
-    const double len2 = static_cast<double>(ex * ex + ey * ey);
+    const std::int32_t ex = b.x - a.x, ey = b.y - a.y;
+    const double len2 = static_cast<double>(static_cast<std::int64_t>(ex) * ex + static_cast<std::int64_t>(ey) * ey);
     double worst = -1;
     std::size_t at = i;
     if (len2 == 0) {
       // a == b (an out-and-back spur): the squared distance to the point a.
-      for (std::size_t k = i + 1; k < j; ++k) {
-        const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
-        const auto d2 = static_cast<double>(px * px + py * py);
-        if (d2 > worst) {
-          worst = d2;
-          at = k;
-        }
-      }
+      const Farthest f = farthest<false>(pts, i + 1, j, a, 0, 0);
+      worst = static_cast<double>(f.measure);
+      at = f.at;
     } else {
       // The squared distance to the line a-b is c^2 / len2 with c the cross product; len2 is
-      // the chain's constant, so the farthest point is the one with the largest c^2, found
-      // in exact integers without a division a point. It is the same point as comparing the
-      // quotients: c^2 < 2^46 for image coordinates, so distinct c^2 stay distinct after the
-      // (correctly rounded) division, and ties keep the first point either way.
-      std::int64_t worstC2 = -1;
-      for (std::size_t k = i + 1; k < j; ++k) {
-        const std::int64_t px = contour[k].x - a.x, py = contour[k].y - a.y;
-        const std::int64_t c = ex * py - ey * px;
-        if (c * c > worstC2) {
-          worstC2 = c * c;
-          at = k;
-        }
-      }
-      worst = static_cast<double>(worstC2) / len2;
+      // the chain's constant, so the farthest point is the one with the largest c^2 (the
+      // largest |c|), found in exact integers without a division a point. It is the same
+      // point as comparing the quotients: c^2 < 2^46 for image coordinates, so distinct c^2
+      // stay distinct after the (correctly rounded) division, and ties keep the first point
+      // either way.
+      const Farthest f = farthest<true>(pts, i + 1, j, a, ex, ey);
+      at = f.at;
+      worst = static_cast<double>(f.measure * f.measure) / len2;
     }
     if (worst > eps2) {
       keep[at] = 1;

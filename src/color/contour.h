@@ -61,6 +61,8 @@ ContourTrace traceOuterContour(const ImageView<const std::uint8_t>& classMap, st
 /// size pairs) are scratch. Returns the polygon's vertex count (1 or 2 for degenerate loops),
 /// or, as soon as more than stopAbove vertices are kept, that count (some value > stopAbove):
 /// a caller that rejects polygons of more than stopAbove vertices need not finish them.
+/// Points are image coordinates (0..32767, as traced): the farthest-point scans measure in
+/// 32 bits, four points a step.
 int simplifyClosedContourCount(Span<const PointI> contour, float epsilonPx, Span<std::uint8_t> keep,
                                Span<std::int32_t> stack, int stopAbove = INT_MAX);
 
