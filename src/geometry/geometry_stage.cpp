@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace cuboid {
 namespace {
@@ -83,6 +84,14 @@ std::uint64_t mixSeed(std::uint64_t seed, std::uint64_t salt) {
 float dot3(const float a[3], const Point3f& p) { return a[0] * p.x + a[1] * p.y + a[2] * p.z; }
 
 float clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
+
+// Four floats or ints in one register (GCC/Clang vector extension: SSE on x86-64, NEON on
+// aarch64), for step 3's comparisons: a lane's comparison is the scalar one, giving -1 (true)
+// or 0.
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = std::int32_t __attribute__((vector_size(16)));
+Float4 splat4(float v) { return Float4{v, v, v, v}; }
+Int4 splatInt4(std::int32_t v) { return Int4{v, v, v, v}; }
 
 // The q- and (1-q)-quantiles of v[0, n) (reordered), n >= 1.
 void quantilePair(float* v, std::size_t n, float q, float* lo, float* hi) {
@@ -182,6 +191,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
   rowCu_.assign(depthWidth, 0.0f);
   rowCols_.assign(depthWidth, 0.0f);
+  rowSel_.assign(depthWidth, 0);
   rowCv_.assign(depthWidth, 0.0f);
 
   const int s = params_.groundSampleStride;
@@ -529,33 +539,78 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const DepthRegistration::RowOut mapped = rowOut();  // a local copy: no member reloads per cell
     float* const cols = rowCols_.data();  // the grid's column terms, gathered once
     reg_.columnTerms(box.x0, stride, gridW_, cols);
-    for (int gy = 0; gy < gridH_; ++gy) {
+    std::int32_t* const sel = rowSel_.data();
+    // Locals: the int stores into the cells may alias the int members as far as the compiler
+    // knows, which would reload them every cell.
+    const int gridW = gridW_, gridH = gridH_, x0 = box.x0;
+    // Two passes a row: the first sorts each cell into no depth, outside the colour box or a
+    // point, and lists the points' columns; the second copies those points out in column
+    // order (the same points in the same order as one pass, so the same sums). The first
+    // sorts four cells a step in vector registers (the same comparisons lane by lane: a NaN
+    // colour pixel fails them, as in inColorBox); one scalar loop over both spilled its
+    // counts and reloaded its arrays and bounds every cell.
+    const Float4 boxX0 = splat4(roiX0), boxX1 = splat4(roiX1), boxY0 = splat4(roiY0), boxY1 = splat4(roiY1);
+    const Float4 zero4 = splat4(0.0f), maxDepth4 = splat4(maxDepth);
+    const Int4 noDepth4 = splatInt4(PointGrid::kNoDepth), outside4 = splatInt4(PointGrid::kOutside);
+    for (int gy = 0; gy < gridH && nc < cellCap; ++gy) {
       const int v = box.y0 + gy * stride;
       const std::uint16_t* row = depth.row(v);
       // The row's cells in one call: the same points and colour pixels as deprojectDepth and
       // depthPointToColor per cell, at a fraction of the cost (gridW_ <= the depth width).
-      reg_.mapRow(row, v, box.x0, stride, gridW_, mapped, cols);
-      for (int gx = 0; gx < gridW_; ++gx) {
-        const int u = box.x0 + gx * stride;
-        if (nc == cellCap) break;
+      reg_.mapRow(row, v, x0, stride, gridW, mapped, cols);
+      // The cells that fit the capacity (every cell before it is full is kept).
+      const int cellsInRow = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(gridW), cellCap - nc));
+      std::int32_t* const cellRow = cellsOut + nc;
+      const std::uint16_t* const raw = row + x0;
+      const float* const zs = mapped.z;
+      const float* const cus = mapped.cu;
+      const float* const cvs = mapped.cv;
+      int found = 0;
+      int gx = 0;
+      for (; gx + 4 <= cellsInRow; gx += 4) {
+        const std::uint16_t* const r = raw + gx * stride;
+        const Int4 depth4{r[0], r[stride], r[2 * stride], r[3 * stride]};
+        Float4 z, cu, cv;
+        std::memcpy(&z, zs + gx, sizeof z);
+        std::memcpy(&cu, cus + gx, sizeof cu);
+        std::memcpy(&cv, cvs + gx, sizeof cv);
+        const Int4 valid = depth4 != 0;
+        const Int4 inBox = (cu >= boxX0) & (cu <= boxX1) & (cv >= boxY0) & (cv <= boxY1);
+        const Int4 outside = valid & ~inBox;
+        const Int4 point = valid & inBox & (z > zero4) & (z <= maxDepth4);
+        // Point cells hold 0 until the second pass gives them their index.
+        const Int4 cell = (outside & outside4) | (~(outside | point) & noDepth4);
+        std::memcpy(cellRow + gx, &cell, sizeof cell);
+        for (int i = 0; i < 4; ++i) {
+          sel[found] = gx + i;
+          found -= point[i];  // a lane's mask is -1 or 0
+        }
+      }
+      for (; gx < cellsInRow; ++gx) {
         std::int32_t cell = PointGrid::kNoDepth;
-        if (row[u] != 0) {
-          const Point3f p{mapped.x[gx], mapped.y[gx], mapped.z[gx]};
-          const float cu = mapped.cu[gx], cv = mapped.cv[gx];
-          if (!inColorBox(cu, cv)) {
+        if (raw[gx * stride] != 0) {
+          const float z = zs[gx];
+          if (!inColorBox(cus[gx], cvs[gx])) {
             cell = PointGrid::kOutside;
-          } else if (p.z > 0 && p.z <= maxDepth) {
-            cell = static_cast<std::int32_t>(np);
-            pts[np] = p;
-            cellOf[np] = static_cast<std::uint32_t>(nc);
-            px[np] = Point2f{cu, cv};
-            ++np;
-            sumZ += static_cast<double>(p.z);
-            minZ = std::min(minZ, p.z);
+          } else if (z > 0 && z <= maxDepth) {
+            cell = 0;
+            sel[found++] = gx;
           }
         }
-        cellsOut[nc++] = cell;
+        cellRow[gx] = cell;
       }
+      for (int k = 0; k < found; ++k) {
+        const int c = sel[k];
+        const float z = zs[c];
+        cellRow[c] = static_cast<std::int32_t>(np);
+        pts[np] = Point3f{mapped.x[c], mapped.y[c], z};
+        cellOf[np] = static_cast<std::uint32_t>(nc + static_cast<std::size_t>(c));
+        px[np] = Point2f{cus[c], cvs[c]};
+        ++np;
+        sumZ += static_cast<double>(z);
+        minZ = std::min(minZ, z);
+      }
+      nc += static_cast<std::size_t>(cellsInRow);
     }
   }
   points_.resize(np);

@@ -232,6 +232,7 @@ private:
   std::vector<Point3f> rowPoints_;
   std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
   std::vector<float> rowCols_;  // DepthRegistration::columnTerms of the grid being mapped
+  std::vector<std::int32_t> rowSel_;  // step 3: the columns of one grid row that hold points
   DepthRegistration::RowOut rowOut() { return {rowX_.data(), rowY_.data(), rowZ_.data(), rowCu_.data(), rowCv_.data()}; }
   static constexpr int kGroundBins = 512;
   int groundHist_[kGroundBins] = {};
