@@ -103,6 +103,39 @@ void quantilePair(float* v, std::size_t n, float q, float* lo, float* hi) {
   *hi = v[h];
 }
 
+// A 32-bit word of four bytes in memory order (b[0] first), whatever the byte order: masks
+// built so select the same bytes of a word loaded with memcpy on every platform.
+std::uint32_t wordOf(std::uint8_t b0, std::uint8_t b1, std::uint8_t b2, std::uint8_t b3) {
+  const std::uint8_t b[4] = {b0, b1, b2, b3};
+  std::uint32_t w = 0;
+  std::memcpy(&w, b, sizeof w);
+  return w;
+}
+
+// The tests anyLabelNear() makes: on one label (near the border), or on the window's three
+// rows at once, each a word whose bytes 1 .. 3 (memory order) are the row's three labels
+// and whose byte 0 is the pixel left of them, which must not count.
+struct AnyClass {  // a pixel of any class
+  bool operator()(std::uint8_t l) const { return l != 0; }
+  bool anyInRows(std::uint32_t t, std::uint32_t m, std::uint32_t b) const {
+    return ((t | m | b) & wordOf(0, 0xFF, 0xFF, 0xFF)) != 0;
+  }
+};
+struct ClassIs {  // a pixel of class label `want`
+  std::uint8_t want;
+  bool operator()(std::uint8_t l) const { return l == want; }
+  bool anyInRows(std::uint32_t t, std::uint32_t m, std::uint32_t b) const {
+    // A byte equal to `want` is a zero byte of the word xor `want` in every byte; byte 0 is
+    // set non-zero. (v - 0x01..01) & ~v & 0x80..80 is non-zero exactly when some byte of v
+    // is zero (a borrow can mark a byte above a zero one, never a word without one), so the
+    // three rows' marks are or-ed and tested once.
+    const std::uint32_t pattern = 0x01010101u * want, skipFirst = wordOf(0xFF, 0, 0, 0);
+    const auto marks = [](std::uint32_t v) { return (v - 0x01010101u) & ~v; };
+    const std::uint32_t vt = (t ^ pattern) | skipFirst, vm = (m ^ pattern) | skipFirst, vb = (b ^ pattern) | skipFirst;
+    return ((marks(vt) | marks(vm) | marks(vb)) & 0x80808080u) != 0;
+  }
+};
+
 // The labels of the 3x3 window around the colour pixel nearest (x, y), clamped to the image
 // (a clamped neighbour repeats one already in the window): `test` on each, true if any.
 // Colour pixels of ROI points are >= -0.5, so truncating x + 0.5 rounds to nearest.
@@ -110,17 +143,19 @@ template <typename Test>
 bool anyLabelNear(const ImageView<const std::uint8_t>& map, float x, float y, Test test) {
   const int cu = static_cast<int>(x + 0.5f), cv = static_cast<int>(y + 0.5f);
   const int w1 = map.width - 1, h1 = map.height - 1;
-  // Away from the border (nearly every point) the window needs no clamping, and all nine
-  // tests run without branches: they are pure, so "any" is the same as stopping at a hit.
-  if (cu >= 1 && cu < w1 && cv >= 1 && cv < h1) {
+  // Away from the border (nearly every point) the window needs no clamping, and each of its
+  // rows is read as one word from the pixel left of it (so cu >= 2: that pixel is in the
+  // image) to its right end, all three tested at once: nine label tests in a few word
+  // operations, with the same answer (the tests are pure, so "any" is the same as stopping
+  // at a hit).
+  if (cu >= 2 && cu < w1 && cv >= 1 && cv < h1) {
     // The rows above and below are one stride from the middle one (one row address to form).
-    const std::uint8_t* m = map.row(cv) + cu;
-    const std::uint8_t* t = m - map.strideBytes;
-    const std::uint8_t* b = m + map.strideBytes;
-    const bool top = test(t[-1]) | test(t[0]) | test(t[1]);
-    const bool mid = test(m[-1]) | test(m[0]) | test(m[1]);
-    const bool bottom = test(b[-1]) | test(b[0]) | test(b[1]);
-    return top | mid | bottom;
+    const std::uint8_t* m = map.row(cv) + cu - 2;
+    std::uint32_t top = 0, mid = 0, bottom = 0;
+    std::memcpy(&top, m - map.strideBytes, sizeof top);
+    std::memcpy(&mid, m, sizeof mid);
+    std::memcpy(&bottom, m + map.strideBytes, sizeof bottom);
+    return test.anyInRows(top, mid, bottom);
   }
   const int xc = cu < 0 ? 0 : (cu > w1 ? w1 : cu), yc = cv < 0 ? 0 : (cv > h1 ? h1 : cv);
   const int xl = xc > 0 ? xc - 1 : 0, xr = xc < w1 ? xc + 1 : w1;
@@ -369,7 +404,7 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
     const bool inReach = h > -reach && h < reach;
     bool brick = false;
     // Only points within reach can be ground; the others skip the look-up.
-    if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, [](std::uint8_t l) { return l != 0; });
+    if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, AnyClass{});
     hs[i] = h;
     if (brick) continue;
     // The window [lo, hi) below lies in [-reach, reach): of the points out of reach only
@@ -760,7 +795,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         // kept apart by the 3-D distance test; each cluster's level comes from its median.
         if (h >= kh - below - noise && h <= kh + over + noise) group = 1;
       }
-      if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, [want](std::uint8_t l) { return l == want; }))
+      if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, ClassIs{want}))
         group = 0;
       grp[i] = group;
       cand[candidates] = static_cast<std::uint32_t>(i);  // kept only when group is 1
