@@ -180,18 +180,30 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   std::uint32_t* const freeIdx = free_.data();
   const std::size_t freeCap = free_.capacity();
   std::size_t freeCount = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (labels[i] == freeLabel && finite(points[i])) {
+  // A point is free at most once per index, so while i < freeCap the capacity cannot be
+  // reached: only the points past it need the test.
+  const std::size_t unchecked = n < freeCap ? n : freeCap;
+  const Point3f* const pts = points.data();
+  const std::uint8_t* const lab = labels.data();
+  const auto take = [&](std::size_t i) {
+    freeIdx[freeCount] = static_cast<std::uint32_t>(i);
+    const Point3f& p = pts[i];
+    fx[freeCount] = p.x;
+    fy[freeCount] = p.y;
+    fz[freeCount] = p.z;
+    ++freeCount;
+  };
+  for (std::size_t i = 0; i < unchecked; ++i)
+    if (lab[i] == freeLabel && finite(pts[i])) take(i);
+  for (std::size_t i = unchecked; i < n; ++i) {
+    if (lab[i] == freeLabel && finite(pts[i])) {
       if (freeCount == freeCap) break;
-      freeIdx[freeCount] = static_cast<std::uint32_t>(i);
-      const Point3f& p = points[i];
-      fx[freeCount] = p.x;
-      fy[freeCount] = p.y;
-      fz[freeCount] = p.z;
-      ft[freeCount] = inlier.thresholdAt(p.z);
-      ++freeCount;
+      take(i);
     }
   }
+  // The thresholds in a loop of their own, which the compiler vectorises (thresholdAt's
+  // operations lane by lane).
+  for (std::size_t k = 0; k < freeCount; ++k) ft[k] = inlier.thresholdAt(fz[k]);
   free_.resize(freeCount);
   const std::size_t nFree = freeCount;
   const std::size_t minInliers = params.minInliers > 3 ? static_cast<std::size_t>(params.minInliers) : 3;
@@ -280,12 +292,17 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
 
   // Step 4: least-squares refinement on all free inliers, twice (the refined plane
   // collects a slightly different inlier set; the second round settles it).
+  // Each round first marks the inliers (the same test as step 5, in a loop the compiler
+  // vectorises: the same float operations lane by lane) and then sums the marked points in
+  // order, so the sums are those of one loop that tests and adds point by point.
+  std::uint8_t* const in = inlier_.data();
   for (int round = 0; round < 2; ++round) {
+    const Plane plane = best;
+    for (std::size_t k = 0; k < nFree; ++k)
+      in[k] = std::fabs(plane.signedDistance(Point3f{fx[k], fy[k], fz[k]})) < ft[k] ? 1 : 0;
     ScatterSum sum;
-    for (std::size_t k = 0; k < nFree; ++k) {
-      const Point3f p{fx[k], fy[k], fz[k]};
-      if (std::fabs(best.signedDistance(p)) < ft[k]) sum.add(p);
-    }
+    for (std::size_t k = 0; k < nFree; ++k)
+      if (in[k] != 0) sum.add(Point3f{fx[k], fy[k], fz[k]});
     Plane refined;
     Point3f centroid;
     if (!sum.solve(&refined, &centroid)) break;
@@ -296,7 +313,6 @@ PlaneFit RansacPlane::fit(Span<const Point3f> points, Span<std::uint8_t> labels,
   // Step 5: final inliers (on every free point) and the consensus check.
   // (The test is evaluated once; the relabelling reuses its verdicts.)
   std::size_t inliers = 0;
-  std::uint8_t* const in = inlier_.data();
   for (std::size_t k = 0; k < nFree; ++k) {
     in[k] = std::fabs(best.signedDistance(Point3f{fx[k], fy[k], fz[k]})) < ft[k] ? 1 : 0;
     inliers += in[k];
