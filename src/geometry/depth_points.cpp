@@ -188,6 +188,33 @@ void DepthRegistration::deprojectRow(const std::uint16_t* row, int v, int u0, in
   }
 }
 
+std::size_t DepthRegistration::deprojectRowInRange(const std::uint16_t* row, int v, int u0, int stride, int count,
+                                                   float maxZ, Point3f* out, std::size_t cap) const {
+  std::size_t n = 0;
+  if (!depthPinhole_ || colTerm_.empty()) {
+    for (int k = 0; k < count && n < cap; ++k) {
+      const int u = u0 + k * stride;
+      if (row[u] == 0) continue;
+      const Point3f p = deprojectDepth(u, v, row[u]);
+      if (p.z > 0 && p.z <= maxZ) out[n++] = p;
+    }
+    return n;
+  }
+  // deprojectRow's expressions, with the range test and the compaction in the same loop
+  // (locals: the float stores may alias the members as far as the compiler knows).
+  const float scale = scale_, rowTerm = rowTerm_[static_cast<std::size_t>(v)];
+  const float* const colTerm = colTerm_.data();
+  for (int k = 0, u = u0; k < count; ++k, u += stride) {
+    const std::uint16_t raw = row[u];
+    if (raw == 0) continue;
+    const float z = static_cast<float>(raw) * scale;
+    if (!(z > 0) || z > maxZ) continue;
+    if (n == cap) break;
+    out[n++] = Point3f{colTerm[u] * z, rowTerm * z, z};
+  }
+  return n;
+}
+
 void DepthRegistration::columnTerms(int u0, int stride, int count, float* cols) const {
   if (!depthPinhole_ || colTerm_.empty()) return;
   for (int k = 0; k < count; ++k) cols[k] = colTerm_[static_cast<std::size_t>(u0 + k * stride)];

@@ -36,6 +36,11 @@ public:
   /// deprojectDepth for the pixels (u0 + k * stride, v), k < count, of depth image row `row`
   /// at once: pts[k] for every non-zero raw value (bit-identical), the others untouched.
   void deprojectRow(const std::uint16_t* row, int v, int u0, int stride, int count, Point3f* pts) const;
+  /// deprojectRow's points of those pixels whose depth z satisfies 0 < z <= maxZ, one after
+  /// the other into out[0 ..] (bit-identical, in pixel order), at most `cap` of them; returns
+  /// how many.
+  std::size_t deprojectRowInRange(const std::uint16_t* row, int v, int u0, int stride, int count, float maxZ,
+                                  Point3f* out, std::size_t cap) const;
   /// Where mapRow writes: entry k of each array is pixel k of the row (structure of arrays,
   /// so four pixels are stored with one vector store per array).
   struct RowOut {

@@ -222,7 +222,6 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   clusterer_.configure(roiCap);
   colorFit_.configure(calib.color.width, calib.color.height);
   const auto depthWidth = static_cast<std::size_t>(calib.depth.width);
-  rowPoints_.assign(depthWidth, Point3f{});
   for (std::vector<float>* row : {&rowX_, &rowY_, &rowZ_}) row->assign(depthWidth, 0.0f);
   rowCu_.assign(depthWidth, 0.0f);
   rowCols_.assign(depthWidth, 0.0f);
@@ -282,32 +281,20 @@ void GeometryStage::beginFrame(ImageView<const std::uint16_t> depth, FrameStats&
       depth.height != reg_.calibration().depth.height)
     return;
   // Step 1: a sparse, even sample of the whole image; the ground is large, so every
-  // 8th pixel still gives thousands of points at a fraction of the cost.
-  // Written through raw pointers with the count and the limit in locals (the sizes set
-  // once): push() would check the capacity every point, and the float stores would reload
-  // the parameters (both vectors have the frame's capacity).
+  // 8th pixel still gives thousands of points at a fraction of the cost. Each row's points
+  // in range go straight into the frame's points (DepthRegistration::deprojectRowInRange),
+  // with the count and the limit in locals (the sizes set once): push() would check the
+  // capacity every point (both vectors have the frame's capacity).
   const int s = params_.groundSampleStride;
   const int rowCount = s / 2 < depth.width ? (depth.width - s / 2 + s - 1) / s : 0;  // u = s/2, s/2 + s, ...
   const std::size_t cap = framePoints_.capacity() < frameLabels_.capacity() ? framePoints_.capacity()
                                                                             : frameLabels_.capacity();
   Point3f* const pts = framePoints_.data();
-  std::uint8_t* const labels = frameLabels_.data();
-  const Point3f* const rowPts = rowPoints_.data();
   const float maxDepth = params_.maxDepthM;
   std::size_t np = 0;
-  for (int v = s / 2; v < depth.height; v += s) {
-    const std::uint16_t* row = depth.row(v);
-    reg_.deprojectRow(row, v, s / 2, s, rowCount, rowPoints_.data());
-    for (int u = s / 2, k = 0; u < depth.width; u += s, ++k) {
-      if (row[u] == 0) continue;
-      const Point3f p = rowPts[static_cast<std::size_t>(k)];
-      if (!(p.z > 0) || p.z > maxDepth) continue;
-      if (np == cap) break;
-      pts[np] = p;
-      labels[np] = kFree;
-      ++np;
-    }
-  }
+  for (int v = s / 2; v < depth.height && np < cap; v += s)
+    np += reg_.deprojectRowInRange(depth.row(v), v, s / 2, s, rowCount, maxDepth, pts + np, cap - np);
+  std::fill(frameLabels_.data(), frameLabels_.data() + np, kFree);
   framePoints_.resize(np);
   frameLabels_.resize(np);
   // Step 2: the largest plane. It must hold a fair share of the valid pixels (15%) to

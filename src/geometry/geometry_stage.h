@@ -229,7 +229,6 @@ private:
   FixedVector<float> groundHeights_;  // heights of the points that may be ground (step 5a), in point order
   // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
   // sized to the depth width in configure()).
-  std::vector<Point3f> rowPoints_;
   std::vector<float> rowX_, rowY_, rowZ_, rowCu_, rowCv_;
   std::vector<float> rowCols_;  // DepthRegistration::columnTerms of the grid being mapped
   std::vector<std::int32_t> rowSel_;  // step 3: the columns of one grid row that hold points

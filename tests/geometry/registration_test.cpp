@@ -183,6 +183,50 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
   }
 }
 
+// deprojectRowInRange: deprojectDepth's points of the pixels with 0 < z <= maxZ, in pixel order
+// and bit for bit, cut at the capacity; with a distorted depth model too (its general path).
+TEST(Registration, DeprojectRowInRangeKeepsThePointsInRangeInOrder) {
+  auto bits = [](float f) {
+    std::uint32_t b = 0;
+    std::memcpy(&b, &f, sizeof b);
+    return b;
+  };
+  CameraCalibration distorted = test::d435Calibration(false);
+  distorted.depth.model = DistortionModel::BrownConrady;
+  distorted.depth.coeffs[0] = 0.01;
+  std::vector<std::uint16_t> row(848);
+  for (std::size_t u = 0; u < row.size(); ++u) row[u] = static_cast<std::uint16_t>(u % 7 == 0 ? 0 : 150 + 37 * u);
+  const float maxZ = 15.0f;
+  for (const CameraCalibration& calib : {test::d435Calibration(false), distorted}) {
+    DepthRegistration reg;
+    reg.configure(calib);
+    for (int v : {0, 240, 479}) {
+      for (int stride : {1, 8}) {
+        const int u0 = 4, count = (848 - u0 + stride - 1) / stride;
+        std::vector<Point3f> want;
+        for (int k = 0; k < count; ++k) {
+          const int u = u0 + k * stride;
+          if (row[static_cast<std::size_t>(u)] == 0) continue;
+          const Point3f p = reg.deprojectDepth(u, v, row[static_cast<std::size_t>(u)]);
+          if (p.z > 0 && p.z <= maxZ) want.push_back(p);
+        }
+        ASSERT_GT(want.size(), 10u);
+        ASSERT_LT(want.size(), static_cast<std::size_t>(count)) << "some pixels lie beyond maxZ";
+        for (const std::size_t cap : {want.size(), want.size() / 2}) {
+          std::vector<Point3f> got(want.size());
+          const std::size_t n = reg.deprojectRowInRange(row.data(), v, u0, stride, count, maxZ, got.data(), cap);
+          ASSERT_EQ(n, cap);
+          for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(bits(got[i].x), bits(want[i].x)) << i;
+            ASSERT_EQ(bits(got[i].y), bits(want[i].y)) << i;
+            ASSERT_EQ(bits(got[i].z), bits(want[i].z)) << i;
+          }
+        }
+      }
+    }
+  }
+}
+
 // depthPointsToColor (four points a step) must give depthPointToColor's bits for every point,
 // also behind the colour camera (NaN) and for a count that is no multiple of four.
 TEST(Registration, DepthPointsToColorIsBitIdenticalToPerPointCalls) {
