@@ -226,54 +226,51 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   }
   rowStart_[height_] = n;
 
-  // Pass 2a: number the roots in index order (= raster order of each region's first pixel).
-  // A root's pixel count decides small/kept before any id is spent on it.
-  for (std::int32_t i = 0; i < n; ++i) {
-    const std::int32_t parent = uf_[i].parent;
-    if (parent != i) {
-      // parent < i was already resolved to its root (roots precede members).
-      const std::int32_t root = uf_[parent].parent;
-      uf_[i].parent = root;
-      runComp_[i] = runComp_[root];
-      continue;
-    }
-    ++counts.found;
-    if (uf_[i].size < minAreaPx) {
-      ++counts.small;
-      runComp_[i] = -1;
-    } else if (statCount_ >= maxComponents_) {
-      ++counts.dropped;
-      runComp_[i] = -1;
-    } else {
-      ComponentStats& s = stats_[statCount_];
-      s = ComponentStats{};
-      s.id = statCount_;
-      s.classId = runs_[i].cls - 1;
-      s.startX = runs_[i].x0;
-      s.bbox[0] = w;
-      s.bbox[1] = height_;
-      s.bbox[2] = -1;
-      s.bbox[3] = -1;
-      runComp_[i] = statCount_++;
-    }
-  }
-
-  // Pass 2b: statistics from run sums, a run at a time: a run's sums of x and x^2 are the
-  // differences of the column sums (configure) at its ends. The component map is not
-  // painted here: the colour stage reads regions through their runs (rowRuns) and the class
-  // map, so the 4-byte-a-pixel map is only written when someone asks for it (componentMap).
+  // Pass 2: one sweep over the runs in index order, which is raster order, so a region's
+  // root (its first run) comes before its members. A root is numbered (= raster order of
+  // each region's first pixel), its pixel count deciding small/kept before any id is spent
+  // on it, and opens its region's statistics at its own row; a member takes its root's id.
+  // A run with an id then adds its closed-form sums: those of x and x^2 are differences of
+  // the column sums (configure) at its ends. The component map is not painted here: the
+  // colour stage reads regions through their runs (rowRuns) and the class map, so the
+  // 4-byte-a-pixel map is only written when someone asks for it (componentMap).
   const ColumnSums* const sums = columnSums_.get();
   for (int y = 0; y < height_; ++y) {
     const std::int32_t rEnd = rowStart_[y + 1];
     for (std::int32_t r = rowStart_[y]; r < rEnd; ++r) {
-      const std::int32_t id = runComp_[r];
+      const std::int32_t parent = uf_[r].parent;
+      std::int32_t id = -1;
+      if (parent != r) {
+        // parent < r was already resolved to its root (roots precede members).
+        const std::int32_t root = uf_[parent].parent;
+        uf_[r].parent = root;
+        id = runComp_[root];
+      } else {
+        ++counts.found;
+        if (uf_[r].size < minAreaPx) {
+          ++counts.small;
+        } else if (statCount_ >= maxComponents_) {
+          ++counts.dropped;
+        } else {
+          ComponentStats& s = stats_[statCount_];
+          s = ComponentStats{};
+          s.id = statCount_;
+          s.classId = runs_[r].cls - 1;
+          s.startX = runs_[r].x0;
+          s.startY = y;
+          s.bbox[0] = w;
+          s.bbox[1] = y;
+          s.bbox[2] = -1;
+          id = statCount_++;
+        }
+      }
+      runComp_[r] = id;
       if (id < 0) continue;
       const Run run = runs_[r];
       ComponentStats& s = stats_[id];
       const std::int64_t len = run.x1 - run.x0 + 1, yy = y;
       const std::int64_t sx = sums[run.x1 + 1].x - sums[run.x0].x;
       const std::int64_t sxx = sums[run.x1 + 1].xx - sums[run.x0].xx;
-      if (s.areaPx == 0) s.startY = y;
       s.areaPx += static_cast<int>(len);
       ++s.runs;
       s.sumX += sx;
@@ -283,7 +280,6 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       s.sumXY += yy * sx;
       if (run.x0 < s.bbox[0]) s.bbox[0] = run.x0;
       if (run.x1 > s.bbox[2]) s.bbox[2] = run.x1;
-      if (y < s.bbox[1]) s.bbox[1] = y;
       s.bbox[3] = y;
     }
   }
