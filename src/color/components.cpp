@@ -203,20 +203,25 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       continue;
     }
     if (y == first) continue;
-    // Merge with the previous row: both run lists are sorted by column.
+    // Merge with the previous row: both run lists are sorted by column. (The tables are read
+    // through local pointers: the union-find's stores could otherwise make the compiler
+    // reload them for every run.)
+    const Run* const runs = runs_.get();
+    UfNode* const uf = uf_.get();
     std::int32_t p = rowStart_[y - 1];
     const std::int32_t pEnd = rowStart_[y];
     for (std::int32_t r = rowStart_[y]; r < n; ++r) {
-      const int cx0 = runs_[r].x0, cx1 = runs_[r].x1;
-      while (p < pEnd && runs_[p].x1 + 1 < cx0) ++p;
+      const Run cur = runs[r];
+      const int reach = cur.x1 + 1;
+      while (p < pEnd && runs[p].x1 + 1 < cur.x0) ++p;
       bool attached = false;
-      for (std::int32_t q = p; q < pEnd && runs_[q].x0 <= cx1 + 1; ++q) {
-        if (runs_[q].cls != runs_[r].cls) continue;
+      for (std::int32_t q = p; q < pEnd && runs[q].x0 <= reach; ++q) {
+        if (runs[q].cls != cur.cls) continue;
         if (!attached) {
           // r is still a singleton with the largest index: hang it under q's root directly.
           const std::int32_t root = find(q);
-          uf_[r].parent = root;
-          uf_[root].size += uf_[r].size;
+          uf[r].parent = root;
+          uf[root].size += uf[r].size;
           attached = true;
         } else {
           unite(q, r);
