@@ -335,9 +335,20 @@ RotatedRect minAreaRectOfRows(int y0, Span<const std::int32_t> rowMin, Span<cons
     while (h >= base && cross(hull[h - 2], hull[h - 1], p) <= 0) --h;
     hull[h++] = p;
   };
+  // A level between two levels of its own x (a vertical stretch of a side, as along a
+  // brick's upright edges) is collinear with them and never a vertex either: it is passed
+  // over without a cross product.
   add(left(0), 2);
-  for (std::size_t k = 0; k <= rows; ++k) add(right(k), 2);
-  for (std::size_t k = rows + 1, t = h + 1; k-- > 0;) add(left(k), t);
+  for (std::size_t k = 0; k <= rows; ++k) {
+    const PointI p = right(k);
+    if (k > 0 && k < rows && hull[h - 1].x == p.x && right(k + 1).x == p.x) continue;
+    add(p, 2);
+  }
+  for (std::size_t k = rows + 1, t = h + 1; k-- > 0;) {
+    const PointI p = left(k);
+    if (k > 0 && k < rows && hull[h - 1].x == p.x && left(k - 1).x == p.x) continue;
+    add(p, t);
+  }
   --h;  // the first point was appended again at the end
   // The chain runs along the top to the right, down the right side, back along the bottom
   // and up the left side: for every non-empty row set (a hull of positive area) that is
