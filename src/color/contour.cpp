@@ -24,6 +24,22 @@ namespace {
 constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 
+// The walk's sweep (traceOuterContourOf, step 2) after arriving in direction d: it starts
+// just left of the way it came, d-1 after a straight move and d-2 after a diagonal one, and
+// turns clockwise through all eight directions.
+struct Sweeps {
+  int dir[8][8];
+};
+constexpr Sweeps makeSweeps() {
+  Sweeps s{};
+  for (int d = 0; d < 8; ++d) {
+    const int start = (d & 1) == 0 ? (d + 7) & 7 : (d + 6) & 7;
+    for (int k = 0; k < 8; ++k) s.dir[d][k] = (start + k) & 7;
+  }
+  return s;
+}
+constexpr Sweeps kSweep = makeSweeps();
+
 // Twice the signed area of triangle (o, a, b); > 0 when b is left of o->a (math orientation).
 inline std::int64_t cross(PointI o, PointI a, PointI b) {
   return static_cast<std::int64_t>(a.x - o.x) * (b.y - o.y) - static_cast<std::int64_t>(a.y - o.y) * (b.x - o.x);
@@ -192,23 +208,28 @@ ContourTrace traceOuterContourOf(const ImageView<const T>& labels, T id, int sta
   if (d0 < 0) return t;  // an isolated pixel
 
   // Step 2: walk. Arriving in direction d, the search restarts just left of the way we came
-  // (d-1 after a straight move, d-2 after a diagonal one), which is known background, and
-  // sweeps clockwise; the region therefore stays on the right and only the outer boundary
-  // is followed. Stop on returning to the start about to repeat the first move.
+  // (d-1 after a straight move, d-2 after a diagonal one: kSweep), which is known
+  // background, and sweeps clockwise; the region therefore stays on the right and only the
+  // outer boundary is followed. Stop on returning to the start about to repeat the first move.
+  // The unchecked walk reads its sweeps' pixel offsets from a table (kSweep in pixels) and
+  // knows the start by its pointer.
+  std::ptrdiff_t sweepOff[8][8] = {};
+  if (!Checked)
+    for (int a = 0; a < 8; ++a)
+      for (int k = 0; k < 8; ++k) sweepOff[a][k] = off[kSweep.dir[a][k]];
+  const T* const pStart = p;
   int px = startX + kDx[d0], py = startY + kDy[d0], d = d0;
   if (!Checked) p += off[d0];
   for (;;) {
-    const int start = (d & 1) == 0 ? (d + 7) & 7 : (d + 6) & 7;
     int nd = -1;
     for (int k = 0; k < 8; ++k) {
-      const int dir = (start + k) & 7;
-      if (inside(px, py, dir)) {
-        nd = dir;
+      if (Checked ? inside(px, py, kSweep.dir[d][k]) : p[sweepOff[d][k]] == id) {
+        nd = kSweep.dir[d][k];
         break;
       }
     }
     // nd >= 0 always: at least the pixel we came from is inside.
-    if (px == startX && py == startY && nd == d0) break;
+    if (nd == d0 && (Checked ? px == startX && py == startY : p == pStart)) break;
     if (static_cast<std::size_t>(t.count) >= out.size()) {
       t.truncated = true;
       break;
