@@ -389,21 +389,33 @@ RotatedRect minAreaRectOfRows(int y0, Span<const std::int32_t> rowMin, Span<cons
       if (dot(hull[j], -ey, ex) > dot(hull[bFar], -ey, ex)) bFar = j;
     }
   }
+  // A caliper moves on while the next vertex is no lower (up) or no higher along (ux, uy),
+  // at most once round; it returns its vertex's measure, so each vertex's dot product is
+  // formed once per edge.
+  auto advance = [&](std::size_t& at, std::int64_t ux, std::int64_t uy, bool up) {
+    std::int64_t cur = dot(hull[at], ux, uy);
+    for (std::size_t s = 0; s < h; ++s) {
+      const std::int64_t nxt = dot(hull[next(at)], ux, uy);
+      if (up ? nxt < cur : nxt > cur) break;
+      at = next(at);
+      cur = nxt;
+    }
+    return cur;
+  };
   bool have = false;
-  Int128 bestNum = 0, bestDen = 1;
+  Int128 bestNum = 0;
+  std::int64_t bestDen = 1;
   std::int64_t bEx = 1, bEy = 0, bMinU = 0, bMaxU = 0, bMinN = 0, bMaxN = 0;
   for (std::size_t i = 0; i < h; ++i) {
     const PointI p = hull[i], q = hull[next(i)];
     const std::int64_t ex = q.x - p.x, ey = q.y - p.y;
     const std::int64_t nx = -ey, ny = ex;
-    for (std::size_t s = 0; s < h && dot(hull[next(aMax)], ex, ey) >= dot(hull[aMax], ex, ey); ++s) aMax = next(aMax);
-    for (std::size_t s = 0; s < h && dot(hull[next(cMin)], ex, ey) <= dot(hull[cMin], ex, ey); ++s) cMin = next(cMin);
-    for (std::size_t s = 0; s < h && dot(hull[next(bFar)], nx, ny) >= dot(hull[bFar], nx, ny); ++s) bFar = next(bFar);
-    const std::int64_t maxU = dot(hull[aMax], ex, ey), minU = dot(hull[cMin], ex, ey);
-    const std::int64_t maxN = dot(hull[bFar], nx, ny), minN = dot(p, nx, ny);
+    const std::int64_t maxU = advance(aMax, ex, ey, true);
+    const std::int64_t minU = advance(cMin, ex, ey, false);
+    const std::int64_t maxN = advance(bFar, nx, ny, true), minN = dot(p, nx, ny);
     // area = (maxU - minU)(maxN - minN) / |e|^4 * |e|^2 ; compare num/den across edges.
     const Int128 num = static_cast<Int128>(maxU - minU) * (maxN - minN);
-    const Int128 den = static_cast<Int128>(ex * ex + ey * ey);
+    const std::int64_t den = ex * ex + ey * ey;
     if (!have || num * bestDen < bestNum * den) {
       have = true;
       bestNum = num;
