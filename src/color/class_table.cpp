@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 // CUBOID_CLASS_TABLE_SCALAR forces the scalar twin (to test it on a SIMD machine).
 #if defined(CUBOID_CLASS_TABLE_SCALAR)
@@ -503,51 +504,60 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   // from the first looked-up chunk (lo; w while there is none) to the end of the last (hi),
   // which is a passing chunk or the end of the skips after one. Skips left over from the row
   // above are looked up from column 0. Rejected chunks are zero.
-  int skip = 0, backoff = 0;
-  for (int y = 0; y < rgb.height; ++y) {
-    const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
-    std::uint8_t* const out = labels.row(y);
-    int lo = w, hi = 0;
-    if (!pre.enabled) {
-      lo = 0;
-      hi = w;
-    } else if (skip > 0) {
-      lo = 0;
-      hi = skip * kChunk;
-    }
-    // (The chunk loop steps a pointer only; the column is formed where a chunk passes.)
-    std::uint8_t* o = out;
-    std::uint8_t* const chunksEnd = out + (w - w % kChunk);
-    for (; o != chunksEnd; o += kChunk, in += 3 * kChunk) {
-      const Channels p = loadChannels(in);
-      if (pre.enabled) {
-        if (skip > 0) {
-          --skip;
-        } else if (maybeMask(p, consts) == 0) {
-          backoff >>= 1;
-          storeZeros(o);
-          continue;
-        } else {
-          backoff = backoff == 0 ? 1 : (backoff < kMaxBackoff ? 2 * backoff : kMaxBackoff);
-          skip = backoff;
-          const int x = static_cast<int>(o - out);
+  // The pre-test's switch is resolved once, outside the loops (two instances of them).
+  const auto labelRows = [&](auto preTestOn) {
+    constexpr bool kPreTest = decltype(preTestOn)::value;
+    int skip = 0, backoff = 0;
+    for (int y = 0; y < rgb.height; ++y) {
+      const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
+      std::uint8_t* const out = labels.row(y);
+      int lo = w, hi = 0;
+      if (!kPreTest) {
+        lo = 0;
+        hi = w;
+      } else if (skip > 0) {
+        lo = 0;
+        hi = skip * kChunk;
+      }
+      // (The chunk loop steps a pointer only; the column is formed where a chunk passes.)
+      std::uint8_t* o = out;
+      std::uint8_t* const chunksEnd = out + (w - w % kChunk);
+      for (; o != chunksEnd; o += kChunk, in += 3 * kChunk) {
+        const Channels p = loadChannels(in);
+        if constexpr (kPreTest) {
+          if (skip > 0) {
+            --skip;
+          } else if (maybeMask(p, consts) == 0) {
+            backoff >>= 1;
+            storeZeros(o);
+            continue;
+          } else {
+            backoff = backoff == 0 ? 1 : (backoff < kMaxBackoff ? 2 * backoff : kMaxBackoff);
+            skip = backoff;
+            const int x = static_cast<int>(o - out);
+            lo = lo < x ? lo : x;
+            hi = x + kChunk * (1 + skip);
+          }
+        }
+        chunkIndices(p, ix);
+        lookupChunk(ix, cellBase, blocks, o);
+      }
+      int x = static_cast<int>(o - out);
+      hi = hi < x ? hi : x;  // skips may run on into the next row
+      for (; x < w; ++x, in += 3) {
+        out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
+        if (out[x] != 0) {
           lo = lo < x ? lo : x;
-          hi = x + kChunk * (1 + skip);
+          hi = x + 1;
         }
       }
-      chunkIndices(p, ix);
-      lookupChunk(ix, cellBase, blocks, o);
+      if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
     }
-    int x = static_cast<int>(o - out);
-    hi = hi < x ? hi : x;  // skips may run on into the next row
-    for (; x < w; ++x, in += 3) {
-      out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
-      if (out[x] != 0) {
-        lo = lo < x ? lo : x;
-        hi = x + 1;
-      }
-    }
-    if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
+  };
+  if (pre.enabled) {
+    labelRows(std::true_type{});
+  } else {
+    labelRows(std::false_type{});
   }
 }
 
