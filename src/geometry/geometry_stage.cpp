@@ -203,6 +203,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   groups_.init(roiCap);
   candidates_.init(roiCap);
   heights_.init(roiCap);
+  zs_.init(roiCap);
   clusterOf_.init(roiCap);
   order_.init(2 * roiCap);  // the clusters, then room for one joined pair (step 10f)
   pieces_.init(static_cast<std::size_t>(maxClusters_));
@@ -557,6 +558,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     std::int32_t* const cellsOut = cells_.data();
     std::uint32_t* const cellOf = cellOf_.data();
     Point2f* const px = colorPx_.data();
+    float* const zOf = zs_.data();
     const float maxDepth = params_.maxDepthM;
     const DepthRegistration::RowOut mapped = rowOut();  // a local copy: no member reloads per cell
     float* const cols = rowCols_.data();  // the grid's column terms, gathered once
@@ -626,6 +628,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         const float z = zs[c];
         cellRow[c] = static_cast<std::int32_t>(np);
         pts[np] = Point3f{mapped.x[c], mapped.y[c], z};
+        zOf[np] = z;
         cellOf[np] = static_cast<std::uint32_t>(nc + static_cast<std::size_t>(c));
         px[np] = Point2f{cus[c], cvs[c]};
         ++np;
@@ -639,6 +642,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   cells_.resize(nc);
   cellOf_.resize(np);
   colorPx_.resize(np);
+  zs_.resize(np);
   const std::size_t n = points_.size();
   debug_.points = static_cast<int>(n);
   stats.add(Counter::PointsUsed, static_cast<std::uint32_t>(n));
@@ -766,12 +770,47 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
     const int levels = params_.maxStackLevels;
     const bool overFrame = frameGroundValid_;
     const ImageView<const std::uint8_t> map = cmap;  // a local copy: no reloads per look-up
-    for (std::size_t i = 0; i < n; ++i) {
+    // A point of the group still needs the class near its colour pixel.
+    const auto keep = [&](std::size_t i, bool inBand) {
+      const bool group = inBand && (!useMap || anyLabelNear(map, px[i].x, px[i].y, ClassIs{want}));
+      grp[i] = group ? 1 : 0;
+      cand[candidates] = static_cast<std::uint32_t>(i);  // kept only when in the group
+      candidates += group ? 1 : 0;
+    };
+    // Four points a step in vector registers (the scalar loop's float operations lane by
+    // lane, so the same heights and verdicts; the depths come from zs_, contiguous). Most
+    // points lie in no level's band: the group bytes of the four are cleared with one store,
+    // and only the lanes in a band go on to the look-up. The last few take the scalar loop.
+    const float* const zs = zs_.data();
+    const Float4 offset4 = splat4(frameOffset), brickH4 = splat4(brickH), half4 = splat4(0.5f);
+    const Float4 below4 = splat4(below), over4 = splat4(over), sigmas4 = splat4(sigmas), rms4 = splat4(rms);
+    const Int4 one4 = splatInt4(1), levels4 = splatInt4(levels);
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      Float4 h, z;
+      std::memcpy(&h, hs + i, sizeof h);
+      std::memcpy(&z, zs + i, sizeof z);
+      if (overFrame) {
+        h = h - offset4;
+        std::memcpy(hs + i, &h, sizeof h);
+      }
+      const Int4 k = __builtin_convertvector(h / brickH4 + half4, Int4);  // truncated, as static_cast
+      const Float4 noise = sigmas4 * (rms4 * z * z);
+      const Float4 kh = __builtin_convertvector(k, Float4) * brickH4;
+      const Int4 inBand = (k >= one4) & (k <= levels4) & (h >= kh - below4 - noise) & (h <= kh + over4 + noise);
+      // The lanes in a band as bits 0 .. 3, visited in order (so the candidates stay in point
+      // order); the others are no candidates.
+      const Int4 lanes = inBand & Int4{1, 2, 4, 8};
+      auto bits = static_cast<unsigned>(lanes[0] | lanes[1] | lanes[2] | lanes[3]);
+      std::memset(grp + i, 0, 4);
+      for (; bits != 0; bits &= bits - 1) keep(i + static_cast<std::size_t>(__builtin_ctz(bits)), true);
+    }
+    for (; i < n; ++i) {
       const Point3f& p = pts[i];
       // Over the frame ground, the local ground lies frameOffset higher (0 without one).
       if (overFrame) hs[i] -= frameOffset;
       const float h = hs[i];
-      std::uint8_t group = 0;
+      bool inBand = false;
       // Nearest level; negative heights truncate to 0 and are dropped with it.
       const auto k = static_cast<int>(h / brickH + 0.5f);
       if (k >= 1 && k <= levels) {
@@ -780,13 +819,9 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
         // One group for all levels: far away the noise spreads one top over two levels,
         // and splitting it by level would fragment it. Tops of different levels are still
         // kept apart by the 3-D distance test; each cluster's level comes from its median.
-        if (h >= kh - below - noise && h <= kh + over + noise) group = 1;
+        inBand = h >= kh - below - noise && h <= kh + over + noise;
       }
-      if (group != 0 && useMap && !anyLabelNear(map, px[i].x, px[i].y, ClassIs{want}))
-        group = 0;
-      grp[i] = group;
-      cand[candidates] = static_cast<std::uint32_t>(i);  // kept only when group is 1
-      candidates += group;
+      keep(i, inBand);
     }
   }
   // Clusters are made of these points only, and step 10 tests none below minClusterPoints:

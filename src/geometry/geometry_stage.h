@@ -196,6 +196,7 @@ private:
   FixedVector<std::uint8_t> groups_;       // point -> 1 = top candidate (near some k*h), 0 = not
   FixedVector<std::uint32_t> candidates_;  // the points of group 1, in point order
   FixedVector<float> heights_;             // point -> height above ground
+  FixedVector<float> zs_;                  // point -> its z (points_[i].z, contiguous for step 7)
   FixedVector<std::int32_t> clusterOf_;    // point -> cluster id or -1
   FixedVector<std::uint32_t> order_;       // points sorted by cluster, then joined pieces (2x capacity)
   FixedVector<std::uint32_t> clusterStart_;  // first entry of each cluster in order_
