@@ -214,6 +214,7 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   cursor_.init(static_cast<std::size_t>(maxClusters_));
   clusterSize_.init(roiCap);  // cluster() numbers at most one cluster a point
   flat_.init(roiCap);
+  groundXY_.init(roiCap);
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
   scratch2_.init(roiCap);
@@ -451,6 +452,8 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
                                  FixedVector<Detection>& out, FrameStats& stats) {
   debug_ = RoiDebug{};
   centroidPending_ = false;
+  groundXYReady_ = false;
+  plateScans_ = 0;
   undersizedTop_ = false;
   stats.add(Counter::RoisProcessed);
   const CameraCalibration& calib = reg_.calibration();
@@ -1032,7 +1035,7 @@ void GeometryStage::joinPieces(const RoiRequest& request, const ClassDims& dims,
   order_.resize(tail);
 }
 
-bool GeometryStage::plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) const {
+bool GeometryStage::plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) {
   // The gap: along the line through the pieces' centres (u), between the near ends of the
   // two pieces, and across it within a quarter of the narrower piece's width of the
   // pieces' middle line. Of the ROI's other points there, at least half must lie at the
@@ -1063,18 +1066,34 @@ bool GeometryStage::plateBetween(const Piece& a, const Piece& b, const ClassDims
   const float halfCross = 0.25f * std::min(crossHi[0] - crossLo[0], crossHi[1] - crossLo[1]);
   const auto level = static_cast<int>(0.5f * (a.meanH + b.meanH) / dims.heightM + 0.5f);
   const float kh = static_cast<float>(level) * dims.heightM;
+  // Every point's ground coordinates are the same in each pass of the ROI (each pair of
+  // pieces scans all the points): from its second pass on, they are kept and read back.
+  if (!groundXYReady_ && plateScans_ > 0) {
+    Point2f* const g = groundXY_.data();  // capacity maxRoiPoints >= n
+    for (std::size_t i = 0; i < n; ++i) g[i] = Point2f{dot3(e1_, points_[i]), dot3(e2_, points_[i])};
+    groundXYReady_ = true;
+  }
+  ++plateScans_;
   int inGap = 0, atTop = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t c = clusterOf_[i];
-    if (c == a.cluster || c == b.cluster) continue;
-    const Point3f& p = points_[i];
-    const float x = dot3(e1_, p), y = dot3(e2_, p);
-    const float along = x * ux + y * uy, across = -x * uy + y * ux;
-    if (along < g0 || along > g1 || std::fabs(across - mid) > halfCross) continue;
-    ++inGap;
-    const float noise = params_.noiseSigmas * sigmaAt(p.z);
-    const float h = heights_[i];
-    if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) ++atTop;
+  const auto scan = [&](auto groundOf) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t c = clusterOf_[i];
+      if (c == a.cluster || c == b.cluster) continue;
+      const Point3f& p = points_[i];
+      const Point2f q = groundOf(i, p);
+      const float along = q.x * ux + q.y * uy, across = -q.x * uy + q.y * ux;
+      if (along < g0 || along > g1 || std::fabs(across - mid) > halfCross) continue;
+      ++inGap;
+      const float noise = params_.noiseSigmas * sigmaAt(p.z);
+      const float h = heights_[i];
+      if (h >= kh - params_.heightToleranceM - noise && h <= kh + params_.planeDistanceM + noise) ++atTop;
+    }
+  };
+  if (groundXYReady_) {
+    const Point2f* const groundXY = groundXY_.data();
+    scan([groundXY](std::size_t i, const Point3f&) { return groundXY[i]; });
+  } else {
+    scan([this](std::size_t, const Point3f& p) { return Point2f{dot3(e1_, p), dot3(e2_, p)}; });
   }
   return inGap < 3 || 2 * atTop >= inGap;
 }

@@ -143,7 +143,7 @@ private:
                   FrameStats& stats, bool* confirmed);
   // Whether the ROI's other points between pieces a and b are mostly at their top's height
   // (a plate), among the first n points.
-  bool plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n) const;
+  bool plateBetween(const Piece& a, const Piece& b, const ClassDims& dims, std::size_t n);
   // Splits order_[begin, end) into `parts` equal strips across the rectangle axis (ux, uy)
   // (from `lo`, strip width `step`, metres in ground coordinates) and tests each strip.
   // Tests the points of order_[begin, end) with key(i) == k, for each k in firstKey ..
@@ -224,6 +224,11 @@ private:
   FixedVector<TopBox> tops_;
   FixedVector<GrownSilhouette> topSilhouettes_;  // of tops_, made once per ROI by step 10i
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
+  // Every point in ground coordinates (e1, e2), made by the ROI's second plateBetween() that
+  // scans the points (groundXYReady_; plateScans_ counts the ROI's scans).
+  FixedVector<Point2f> groundXY_;
+  bool groundXYReady_ = false;
+  int plateScans_ = 0;
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
