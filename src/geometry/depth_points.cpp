@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace cuboid {
 namespace {
@@ -252,13 +253,19 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
   // the arithmetic runs on Float4, and each lane of non-zero depth is stored; lanes of zero
   // depth take z = 1 in the projection (never stored) so that no lane divides by zero. The
   // remaining pixels take the scalar path, the same operations one float at a time.
-  auto mapAll = [&](auto toColor4, auto toColor) {
+  // `columnsGiven` (known at compile time): a strided row with the grid's column terms, the
+  // case of every ROI grid, gets a loop of its own without the per-step tests of the others.
+  auto mapAll = [&](auto toColor4, auto toColor, auto columnsGiven) {
+    constexpr bool kColumnsGiven = decltype(columnsGiven)::value;
     int k = 0;
     for (; k + 4 <= count; k += 4) {
       const int uk = u0 + k * stride;
       UInt16x4 raw;
       Float4 col;
-      if (stride == 1) {
+      if constexpr (kColumnsGiven) {
+        for (int i = 0; i < 4; ++i) raw[i] = row[uk + i * stride];
+        std::memcpy(&col, cols + k, sizeof col);
+      } else if (stride == 1) {
         std::memcpy(&raw, row + uk, sizeof raw);
         std::memcpy(&col, colTerm + uk, sizeof col);
       } else if (cols != nullptr) {
@@ -327,15 +334,28 @@ void DepthRegistration::mapRow(const std::uint16_t* row, int v, int u0, int stri
       *y = py + 0.0f;
       *zc = pz + 0.0f;
     };
-    mapAll(identity, identity);
+    if (stride != 1 && cols != nullptr) {
+      mapAll(identity, identity, std::true_type{});
+    } else {
+      mapAll(identity, identity, std::false_type{});
+    }
     return;
   }
   const RigidTransform rt{{r_[0], r_[1], r_[2], r_[3], r_[4], r_[5], r_[6], r_[7], r_[8]}, {t_[0], t_[1], t_[2]}};
   const RigidTransformT<Float4> rt4{{splat(r_[0]), splat(r_[1]), splat(r_[2]), splat(r_[3]), splat(r_[4]),
                                      splat(r_[5]), splat(r_[6]), splat(r_[7]), splat(r_[8])},
                                     {splat(t_[0]), splat(t_[1]), splat(t_[2])}};
-  mapAll([&rt4](Float4 px, Float4 py, Float4 pz, Float4* x, Float4* y, Float4* zc) { rt4.apply(px, py, pz, x, y, zc); },
-         [&rt](float px, float py, float pz, float* x, float* y, float* zc) { rt.apply(px, py, pz, x, y, zc); });
+  const auto rigid4 = [&rt4](Float4 px, Float4 py, Float4 pz, Float4* x, Float4* y, Float4* zc) {
+    rt4.apply(px, py, pz, x, y, zc);
+  };
+  const auto rigid = [&rt](float px, float py, float pz, float* x, float* y, float* zc) {
+    rt.apply(px, py, pz, x, y, zc);
+  };
+  if (stride != 1 && cols != nullptr) {
+    mapAll(rigid4, rigid, std::true_type{});
+  } else {
+    mapAll(rigid4, rigid, std::false_type{});
+  }
 }
 
 // Only on the set-up-like path (a dozen corners per ROI), so the double-precision
