@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace cuboid {
 namespace {
@@ -388,20 +389,30 @@ bool GeometryStage::localGroundOffset(float meanZ, const ImageView<const std::ui
   // A local copy of the view, for the same reason: through the reference its size, stride
   // and data would be reloaded for every look-up.
   const ImageView<const std::uint8_t> map = classMap;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float h = ground.signedDistance(pts[i]);
-    const bool inReach = h > -reach && h < reach;
-    bool brick = false;
-    // Only points within reach can be ground; the others skip the look-up.
-    if (useMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, AnyClass{});
-    hs[i] = h;
-    if (brick) continue;
-    // The window [lo, hi) below lies in [-reach, reach): of the points out of reach only
-    // those at exactly -reach can be in it (when it starts at bin 0), and they are kept.
-    if (h >= -reach && h < reach) groundH[groundCount++] = h;
-    if (!inReach) continue;
-    const int b = static_cast<int>((h + reach) / bin);
-    if (b >= 0 && b < bins) ++hist[b];
+  // `withMap` (known at compile time): whether there is a class map to look up, so that the
+  // loop does not test it every point.
+  const auto pass = [&](auto withMap) {
+    constexpr bool kWithMap = decltype(withMap)::value;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float h = ground.signedDistance(pts[i]);
+      const bool inReach = h > -reach && h < reach;
+      bool brick = false;
+      // Only points within reach can be ground; the others skip the look-up.
+      if (kWithMap && inReach) brick = anyLabelNear(map, px[i].x, px[i].y, AnyClass{});
+      hs[i] = h;
+      if (brick) continue;
+      // The window [lo, hi) below lies in [-reach, reach): of the points out of reach only
+      // those at exactly -reach can be in it (when it starts at bin 0), and they are kept.
+      if (h >= -reach && h < reach) groundH[groundCount++] = h;
+      if (!inReach) continue;
+      const int b = static_cast<int>((h + reach) / bin);
+      if (b >= 0 && b < bins) ++hist[b];
+    }
+  };
+  if (useMap) {
+    pass(std::true_type{});
+  } else {
+    pass(std::false_type{});
   }
   groundHeights_.resize(groundCount);
   // Sliding window over the bins; ties keep the lowest window (nearest the frame ground's
