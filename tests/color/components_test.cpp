@@ -157,6 +157,28 @@ TEST(Components, MatchFloodFillOnRandomMasks) {
   }
 }
 
+// Two labellings that must agree: the same counts, components (area, moments, box) and runs.
+void expectSameLabelling(const ComponentLabeler& a, const ComponentLabeler::Counts& ca, const ComponentLabeler& b,
+                         const ComponentLabeler::Counts& cb, int height) {
+  EXPECT_EQ(ca.found, cb.found);
+  EXPECT_EQ(ca.small, cb.small);
+  ASSERT_EQ(a.components().size(), b.components().size());
+  EXPECT_GT(b.components().size(), 0u);
+  for (std::size_t i = 0; i < a.components().size(); ++i) {
+    EXPECT_EQ(a.components()[i].areaPx, b.components()[i].areaPx);
+    EXPECT_EQ(a.components()[i].sumXX, b.components()[i].sumXX);
+    EXPECT_EQ(a.components()[i].sumXY, b.components()[i].sumXY);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(a.components()[i].bbox[k], b.components()[i].bbox[k]);
+  }
+  for (int y = 0; y < height; ++y) {
+    ASSERT_EQ(a.rowRuns(y).size(), b.rowRuns(y).size()) << "row " << y;
+    for (std::size_t r = 0; r < a.rowRuns(y).size(); ++r) {
+      EXPECT_EQ(a.rowRuns(y)[r].x0, b.rowRuns(y)[r].x0);
+      EXPECT_EQ(a.rowRuns(y)[r].x1, b.rowRuns(y)[r].x1);
+    }
+  }
+}
+
 // A row window reads only its rows: the same as labelling the map with every other row
 // cleared (colour step 3e labels only the rows of its textured regions' boxes).
 TEST(Components, ARowWindowIsTheMapWithTheOtherRowsEmpty) {
@@ -174,16 +196,7 @@ TEST(Components, ARowWindowIsTheMapWithTheOtherRowsEmpty) {
     ASSERT_TRUE(b.configure(g.w, g.h, g.w * g.h).isOk());
     const ComponentLabeler::Counts ca = a.label(g.img.view().asConst(), 3, window[0], window[1]);
     const ComponentLabeler::Counts cb = b.label(cleared.img.view().asConst(), 3);
-    EXPECT_EQ(ca.found, cb.found);
-    EXPECT_EQ(ca.small, cb.small);
-    ASSERT_EQ(a.components().size(), b.components().size());
-    EXPECT_GT(b.components().size(), 0u);
-    for (std::size_t i = 0; i < a.components().size(); ++i) {
-      EXPECT_EQ(a.components()[i].areaPx, b.components()[i].areaPx);
-      EXPECT_EQ(a.components()[i].sumXY, b.components()[i].sumXY);
-      for (int k = 0; k < 4; ++k) EXPECT_EQ(a.components()[i].bbox[k], b.components()[i].bbox[k]);
-    }
-    for (int y = 0; y < g.h; ++y) EXPECT_EQ(a.rowRuns(y).size(), b.rowRuns(y).size()) << "row " << y;
+    expectSameLabelling(a, ca, b, cb, g.h);
   }
 }
 
@@ -212,23 +225,8 @@ TEST(Components, ColumnSpansAreTheMapWithTheOtherColumnsEmpty) {
     ASSERT_TRUE(b.configure(g.w, g.h, g.w * g.h).isOk());
     const ComponentLabeler::Counts ca = a.label(g.img.view().asConst(), 2, 0, -1, spans.data());
     const ComponentLabeler::Counts cb = b.label(cleared.img.view().asConst(), 2);
-    EXPECT_EQ(ca.found, cb.found);
-    EXPECT_EQ(ca.small, cb.small);
-    ASSERT_EQ(a.components().size(), b.components().size());
-    EXPECT_GT(b.components().size(), 0u);
-    for (std::size_t i = 0; i < a.components().size(); ++i) {
-      EXPECT_EQ(a.components()[i].areaPx, b.components()[i].areaPx);
-      EXPECT_EQ(a.components()[i].sumXX, b.components()[i].sumXX);
-      EXPECT_EQ(a.components()[i].sumXY, b.components()[i].sumXY);
-      for (int k = 0; k < 4; ++k) EXPECT_EQ(a.components()[i].bbox[k], b.components()[i].bbox[k]);
-    }
-    for (int y = 0; y < g.h; ++y) {
-      ASSERT_EQ(a.rowRuns(y).size(), b.rowRuns(y).size()) << "w " << w << " row " << y;
-      for (std::size_t r = 0; r < a.rowRuns(y).size(); ++r) {
-        EXPECT_EQ(a.rowRuns(y)[r].x0, b.rowRuns(y)[r].x0);
-        EXPECT_EQ(a.rowRuns(y)[r].x1, b.rowRuns(y)[r].x1);
-      }
-    }
+    SCOPED_TRACE(testing::Message() << "w " << w);
+    expectSameLabelling(a, ca, b, cb, g.h);
   }
 }
 

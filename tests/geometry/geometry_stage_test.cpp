@@ -98,6 +98,15 @@ SynthScene sceneWithBrick(float cameraHeight, float pitch, SynthBox box) {
   return s;
 }
 
+// A blue brick (1.2 x 0.2 x 0.2 m) at yaw `yawRad`.
+SynthBox longBlue(float yawRad) {
+  SynthBox box;
+  box.classId = 2;
+  box.lengthM = 1.2f;
+  box.yawRad = yawRad;
+  return box;
+}
+
 // `brick` seen from cameraHeight above the ground, pitched down by `pitch`, and a copy of it
 // shifted by `along` its length and `across` its width (two touching bricks of one class).
 SynthScene sceneWithPair(float cameraHeight, float pitch, const SynthBox& brick, float along, float across,
@@ -714,10 +723,7 @@ TEST(GeometryStage, FarCentreHasNoRangeBias) {
 TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
   int confirmedWithout = 0, rejectedWith = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox box;
-    box.classId = 2;
-    box.lengthM = 1.2f;
-    box.yawRad = -1.2f + 0.5f * static_cast<float>(k);
+    const SynthBox box = longBlue(-1.2f + 0.5f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(6.0f, 1.0f, box);  // about 7.1 m range
     scene.seed = static_cast<std::uint64_t>(500 + k);
     Config lifted = Config::defaults();
@@ -739,10 +745,7 @@ TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
 TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
   int confirmedWithout = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox box;
-    box.classId = 2;
-    box.lengthM = 1.2f;
-    box.yawRad = -1.2f + 0.5f * static_cast<float>(k);
+    const SynthBox box = longBlue(-1.2f + 0.5f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(7.3f, 1.25f, box);  // about 7.7 m range, every point beyond 6.5 m
     scene.seed = static_cast<std::uint64_t>(700 + k);
     Config lifted = Config::defaults();
@@ -759,10 +762,7 @@ TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
   }
   EXPECT_GE(confirmedWithout, 3);
   // Nearer (4.2 m range) the same test does not fire.
-  SynthBox near;
-  near.classId = 2;
-  near.lengthM = 1.2f;
-  const RoiRun run = runScene(sceneWithBrick(3.5f, 1.0f, near), 0, -1, true);
+  const RoiRun run = runScene(sceneWithBrick(3.5f, 1.0f, longBlue(0)), 0, -1, true);
   EXPECT_EQ(run.stats.get(Counter::FarRois), 0u);
   EXPECT_EQ(run.outcome, RoiOutcome::Confirmed);
 }
@@ -956,10 +956,7 @@ TEST(GeometryStage, DepthBoxIsNarrowedToTheDepthsSeen) {
 TEST(GeometryStage, PartlyHiddenLongTopIsNotConfirmed) {
   int offCentre = 0;
   for (int k = 0; k < 3; ++k) {
-    SynthBox blue;
-    blue.classId = 2;
-    blue.lengthM = 1.2f;
-    blue.yawRad = 0.1f + 0.2f * static_cast<float>(k);
+    const SynthBox blue = longBlue(0.1f + 0.2f * static_cast<float>(k));
     SynthScene open = sceneWithBrick(2.0f, 1.0f, blue);
     open.seed = static_cast<std::uint64_t>(40 + k);
     SynthScene covered = open;

@@ -14,6 +14,13 @@
 namespace cuboid {
 namespace {
 
+// A float's bit pattern: equal results are compared bit for bit (NaN included).
+std::uint32_t bits(float f) {
+  std::uint32_t b = 0;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
 // The shortcut of the original method: colour pixel -> depth pixel by the two intrinsic
 // matrices only, as if both cameras sat at the same point.
 void shortcut(const CameraCalibration& c, float u, float v, float* du, float* dv) {
@@ -124,11 +131,6 @@ TEST(Registration, PlacesBoxCorrectlyAtHalfMetreWhereShortcutDoesNot) {
 // special-cases (rotated extrinsics, identity extrinsics, colour distortion) must give the
 // same bits as deprojectDepth + depthPointToColor, on every stride.
 TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
-  auto bits = [](float f) {
-    std::uint32_t b = 0;
-    std::memcpy(&b, &f, sizeof b);
-    return b;
-  };
   std::vector<CameraCalibration> calibs = {test::d435Calibration(false), test::d435Calibration(true)};
   CameraCalibration identity = test::d435Calibration(false);
   identity.depthToColor = Extrinsics{};
@@ -186,11 +188,6 @@ TEST(Registration, MapRowIsBitIdenticalToPerPixelCalls) {
 // deprojectRowInRange: deprojectDepth's points of the pixels with 0 < z <= maxZ, in pixel order
 // and bit for bit, cut at the capacity; with a distorted depth model too (its general path).
 TEST(Registration, DeprojectRowInRangeKeepsThePointsInRangeInOrder) {
-  auto bits = [](float f) {
-    std::uint32_t b = 0;
-    std::memcpy(&b, &f, sizeof b);
-    return b;
-  };
   CameraCalibration distorted = test::d435Calibration(false);
   distorted.depth.model = DistortionModel::BrownConrady;
   distorted.depth.coeffs[0] = 0.01;
@@ -230,11 +227,6 @@ TEST(Registration, DeprojectRowInRangeKeepsThePointsInRangeInOrder) {
 // depthPointsToColor (four points a step) must give depthPointToColor's bits for every point,
 // also behind the colour camera (NaN) and for a count that is no multiple of four.
 TEST(Registration, DepthPointsToColorIsBitIdenticalToPerPointCalls) {
-  auto bits = [](float f) {
-    std::uint32_t b = 0;
-    std::memcpy(&b, &f, sizeof b);
-    return b;
-  };
   CameraCalibration rotated = test::d435Calibration(true);
   const double r[9] = {0.999995075006061, -0.001206087048604549, -0.002897467455144469, 0.0011999946660047683,
                        0.9999970676945017, -0.0021034769311152517, 0.0028999959351683757, 0.0020999896260130192,
