@@ -1202,7 +1202,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       return outwards[side] > 0;
     };
     int atImageSide = 0;
-    for (std::size_t k = begin; k < end && !partial; ++k) {
+    for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t i = order_[k];
       if (!ofTop(i)) continue;
       const Point2f& px = colorPx_[i];
@@ -1220,16 +1220,13 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       const bool besideOutside = c[-1] == PointGrid::kOutside || c[1] == PointGrid::kOutside ||
                                  c[-w] == PointGrid::kOutside || c[w] == PointGrid::kOutside;
       if (!atMargin && !besideOutside) continue;
+      // Once one point makes the top partial, the rest need no look.
       const int side = imageSideOf(px);
-      if (side < 0 && !atMargin) {
-        partial = true;  // the colour box's border inside the image
+      if (side < 0 || !downRunsOut(i, side)) {
+        partial = true;
         break;
       }
-      if (side >= 0 && downRunsOut(i, side)) {
-        ++atImageSide;
-      } else {
-        partial = true;
-      }
+      ++atImageSide;
     }
     const float widthCells = dims.widthM * static_cast<float>(calib.depth.fx) / (zc * static_cast<float>(stride_));
     if (static_cast<float>(atImageSide) > kImageSideFrac * widthCells) partial = true;

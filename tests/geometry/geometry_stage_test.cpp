@@ -98,11 +98,11 @@ SynthScene sceneWithBrick(float cameraHeight, float pitch, SynthBox box) {
   return s;
 }
 
-// A blue brick (1.2 x 0.2 x 0.2 m) at yaw `yawRad`.
-SynthBox longBlue(float yawRad) {
+// A brick of class `classId`, `lengthM` long (0.2 m wide and high), at yaw `yawRad`.
+SynthBox brickOf(int classId, float lengthM, float yawRad) {
   SynthBox box;
-  box.classId = 2;
-  box.lengthM = 1.2f;
+  box.classId = classId;
+  box.lengthM = lengthM;
   box.yawRad = yawRad;
   return box;
 }
@@ -666,10 +666,7 @@ double meanErrorAlongRay(float cameraHeight, float pitch, bool silhouette, int* 
   double sumAlong = 0;
   *confirmed = 0;
   for (int k = 0; k < 8; ++k) {
-    SynthBox box;
-    box.classId = 1;
-    box.lengthM = 0.6f;
-    box.yawRad = -1.4f + 0.4f * static_cast<float>(k);
+    SynthBox box = brickOf(1, 0.6f, -1.4f + 0.4f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(cameraHeight, pitch, box);
     scene.seed = static_cast<std::uint64_t>(300 + k);
     Config cfg = Config::defaults();
@@ -723,7 +720,7 @@ TEST(GeometryStage, FarCentreHasNoRangeBias) {
 TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
   int confirmedWithout = 0, rejectedWith = 0;
   for (int k = 0; k < 6; ++k) {
-    const SynthBox box = longBlue(-1.2f + 0.5f * static_cast<float>(k));
+    const SynthBox box = brickOf(2, 1.2f, -1.2f + 0.5f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(6.0f, 1.0f, box);  // about 7.1 m range
     scene.seed = static_cast<std::uint64_t>(500 + k);
     Config lifted = Config::defaults();
@@ -745,7 +742,7 @@ TEST(GeometryStage, TopsBeyondTheConfirmRangeAreNotConfirmed) {
 TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
   int confirmedWithout = 0;
   for (int k = 0; k < 6; ++k) {
-    const SynthBox box = longBlue(-1.2f + 0.5f * static_cast<float>(k));
+    const SynthBox box = brickOf(2, 1.2f, -1.2f + 0.5f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(7.3f, 1.25f, box);  // about 7.7 m range, every point beyond 6.5 m
     scene.seed = static_cast<std::uint64_t>(700 + k);
     Config lifted = Config::defaults();
@@ -762,7 +759,7 @@ TEST(GeometryStage, RoisWhollyBeyondTheConfirmRangeSkipTheClusters) {
   }
   EXPECT_GE(confirmedWithout, 3);
   // Nearer (4.2 m range) the same test does not fire.
-  const RoiRun run = runScene(sceneWithBrick(3.5f, 1.0f, longBlue(0)), 0, -1, true);
+  const RoiRun run = runScene(sceneWithBrick(3.5f, 1.0f, brickOf(2, 1.2f, 0)), 0, -1, true);
   EXPECT_EQ(run.stats.get(Counter::FarRois), 0u);
   EXPECT_EQ(run.outcome, RoiOutcome::Confirmed);
 }
@@ -905,10 +902,8 @@ TEST(GeometryStage, SmallBoxesForTheirDepthSkipTheGeometry) {
 
   int confirmed = 0, views = 0;
   for (int k = 0; k < 10; ++k) {
-    SynthBox box;
-    box.classId = k % 2 == 0 ? 0 : 1;
-    box.lengthM = box.classId == 0 ? 0.3f : 0.6f;
-    box.yawRad = -1.4f + 0.3f * static_cast<float>(k);
+    const bool isRed = k % 2 == 0;
+    SynthBox box = brickOf(isRed ? 0 : 1, isRed ? 0.3f : 0.6f, -1.4f + 0.3f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(0.9f + 0.5f * static_cast<float>(k), 0.7f + 0.07f * static_cast<float>(k), box);
     scene.seed = static_cast<std::uint64_t>(700 + k);
     if (!fullyInColour(scene, 0)) continue;
@@ -956,7 +951,7 @@ TEST(GeometryStage, DepthBoxIsNarrowedToTheDepthsSeen) {
 TEST(GeometryStage, PartlyHiddenLongTopIsNotConfirmed) {
   int offCentre = 0;
   for (int k = 0; k < 3; ++k) {
-    const SynthBox blue = longBlue(0.1f + 0.2f * static_cast<float>(k));
+    const SynthBox blue = brickOf(2, 1.2f, 0.1f + 0.2f * static_cast<float>(k));
     SynthScene open = sceneWithBrick(2.0f, 1.0f, blue);
     open.seed = static_cast<std::uint64_t>(40 + k);
     SynthScene covered = open;
@@ -989,10 +984,7 @@ TEST(GeometryStage, PartlyHiddenLongTopIsNotConfirmed) {
 TEST(GeometryStage, StackOfOneColourIsConfirmedByItsTopsOwnPoints) {
   int confirmed = 0, runs = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox base;
-    base.classId = 3;
-    base.lengthM = 1.8f;
-    base.yawRad = -0.9f + 0.35f * static_cast<float>(k);
+    SynthBox base = brickOf(3, 1.8f, -0.9f + 0.35f * static_cast<float>(k));
     SynthBox top = base;
     top.baseM = 0.2f;
     const float height = 2.6f + 0.2f * static_cast<float>(k % 3);
@@ -1140,10 +1132,8 @@ TEST(GeometryStage, AFarLongBrickTooWideInDepthIsOneBrickByColour) {
   Config noColour = Config::defaults();
   noColour.geometry.colorFitMaxShiftM = 0;
   for (int k = 0; k < 8; ++k) {
-    SynthBox brick;
-    brick.classId = k % 2 == 0 ? 3 : 2;
-    brick.lengthM = brick.classId == 3 ? 1.8f : 1.2f;
-    brick.yawRad = -0.5f + 0.15f * static_cast<float>(k);
+    const bool orange = k % 2 == 0;
+    SynthBox brick = brickOf(orange ? 3 : 2, orange ? 1.8f : 1.2f, -0.5f + 0.15f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(2.9f + 0.1f * static_cast<float>(k), 0.6f, brick);
     scene.seed = static_cast<std::uint64_t>(800 + k);
     if (!fullyInColour(scene, 0)) continue;
@@ -1174,10 +1164,8 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
   noColour.geometry.colorFitMaxShiftM = 0;
   int placed = 0, near = 0, nearWithoutColour = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox brick;
-    brick.classId = k % 2 == 0 ? 3 : 1;
-    brick.lengthM = brick.classId == 3 ? 1.8f : 0.6f;
-    brick.yawRad = -0.6f + 0.25f * static_cast<float>(k);
+    const bool orange = k % 2 == 0;
+    SynthBox brick = brickOf(orange ? 3 : 1, orange ? 1.8f : 0.6f, -0.6f + 0.25f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(2.2f + 0.15f * static_cast<float>(k), 0.75f, brick);
     scene.seed = static_cast<std::uint64_t>(1200 + k);
     if (!fullyInColour(scene, 0)) continue;
@@ -1236,10 +1224,7 @@ TEST(GeometryStage, TwoRedBricksSideBySideAreNotOneTopAtTheirSeam) {
 TEST(GeometryStage, TwoShiftedBricksSideBySideAreCutIntoBoth) {
   int placed = 0, found = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthBox orange;
-    orange.classId = 3;
-    orange.lengthM = 1.8f;
-    orange.yawRad = -0.4f + 0.15f * static_cast<float>(k);
+    SynthBox orange = brickOf(3, 1.8f, -0.4f + 0.15f * static_cast<float>(k));
     const SynthScene scene = sceneWithPair(1.9f + 0.05f * static_cast<float>(k), 0.85f, orange,
                                            0.3f + 0.05f * static_cast<float>(k), 0.2f,
                                            static_cast<std::uint64_t>(1600 + k));
@@ -1360,10 +1345,7 @@ float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
 TEST(GeometryStage, ATopIsWholeWhenOnlyItsSideLeavesTheImage) {
   int placed = 0, confirmed = 0;
   for (int k = 0; k < 4; ++k) {
-    SynthBox orange;
-    orange.classId = 3;
-    orange.lengthM = 1.8f;
-    orange.yawRad = -0.1f + 0.07f * static_cast<float>(k);
+    SynthBox orange = brickOf(3, 1.8f, -0.1f + 0.07f * static_cast<float>(k));
     SynthScene scene = sceneWithBrick(2.0f, 0.6f, orange);
     scene.seed = static_cast<std::uint64_t>(90 + k);
     const float h = static_cast<float>(scene.calib.color.height);
