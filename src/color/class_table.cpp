@@ -11,6 +11,12 @@
 #elif defined(__SSE2__)
 #include <emmintrin.h>
 #define CUBOID_CLASS_TABLE_SSE2 1
+// On x86-64 labelImage() has a second, wider path for CPUs with AVX2, chosen at run time
+// (ClassTable::wideSimd()); CUBOID_CLASS_TABLE_NO_AVX2 leaves it out of the build.
+#if !defined(CUBOID_CLASS_TABLE_NO_AVX2) && (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#include <immintrin.h>
+#define CUBOID_CLASS_TABLE_AVX2 1
+#endif
 #elif defined(__ARM_NEON)
 #include <arm_neon.h>
 #define CUBOID_CLASS_TABLE_NEON 1
@@ -396,6 +402,177 @@ inline void lookupChunk(const ChunkIndices& ix, const std::uint32_t* cellBase, c
   for (int k = 0; k < kChunk; ++k) out[k] = blocks[cellBase[ix.cell[k]] + ix.fine[k]];
 }
 
+
+#if defined(CUBOID_CLASS_TABLE_AVX2)
+// The AVX2 path: 32 pixels (96 bytes) a step, each 128-bit lane holding 16 of them, so the
+// pre-test runs on twice the pixels per instruction. Every function here is compiled for
+// AVX2 (target attribute) and only called after __builtin_cpu_supports("avx2"); the SSE2
+// helpers above are inlined into them (and so VEX-encoded).
+#define CUBOID_AVX2 __attribute__((target("avx2")))
+
+// Byte shuffles that gather channel c of a lane's 16 pixels from its three 16-byte pieces:
+// piece q holds bytes 16q..16q+15 of the lane's 48, pixel k's channel c is byte 3k + c, and
+// an index of -128 writes 0 (pshufb), so the three shuffles of a channel are or-ed.
+struct LaneShuffles {
+  alignas(32) std::int8_t index[3][3][32];  // [channel][piece][byte of the 256-bit shuffle]
+};
+constexpr LaneShuffles makeLaneShuffles() {
+  LaneShuffles s{};
+  for (int c = 0; c < 3; ++c)
+    for (int q = 0; q < 3; ++q)
+      for (int lane = 0; lane < 2; ++lane)
+        for (int k = 0; k < 16; ++k) {
+          const int src = 3 * k + c - 16 * q;
+          s.index[c][q][16 * lane + k] = static_cast<std::int8_t>(src >= 0 && src < 16 ? src : -128);
+        }
+  return s;
+}
+constexpr LaneShuffles kLaneShuffles = makeLaneShuffles();
+
+struct Channels32 {
+  __m256i r, g, b;
+};
+
+// The shuffles and the pre-test's numbers as 256-bit vectors, formed once per image.
+struct WideConsts {
+  __m256i shuffle[3][3];
+  __m256i vMin;
+  __m256i satK[2], greenK[2], redHueK[2], redSatK[2];
+};
+// A factor k twice, as preTestConsts() holds it: k << 8 for the even bytes, k for the odd.
+CUBOID_AVX2 inline void factor(std::uint8_t k, __m256i out[2]) {
+  out[0] = _mm256_set1_epi16(static_cast<short>(k << 8));
+  out[1] = _mm256_set1_epi16(static_cast<short>(k));
+}
+CUBOID_AVX2 inline WideConsts wideConsts(const ClassTable::PreTest& t) {
+  WideConsts c;
+  for (int ch = 0; ch < 3; ++ch)
+    for (int q = 0; q < 3; ++q)
+      c.shuffle[ch][q] = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLaneShuffles.index[ch][q]));
+  c.vMin = _mm256_set1_epi8(static_cast<char>(t.vMin));
+  factor(t.satK, c.satK);
+  factor(t.greenK, c.greenK);
+  factor(t.redHueK, c.redHueK);
+  factor(t.redSatK, c.redSatK);
+  return c;
+}
+
+// Bytes p[0..15] in lane 0 and p[48..63] in lane 1.
+CUBOID_AVX2 inline __m256i loadLanes(const std::uint8_t* p) {
+  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48));
+  return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+}
+
+CUBOID_AVX2 inline Channels32 loadChannels32(const std::uint8_t* in, const WideConsts& c) {
+  const __m256i a = loadLanes(in), b = loadLanes(in + 16), d = loadLanes(in + 32);
+  __m256i ch[3];
+  for (int k = 0; k < 3; ++k)
+    ch[k] = _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(a, c.shuffle[k][0]), _mm256_shuffle_epi8(b, c.shuffle[k][1])),
+                            _mm256_shuffle_epi8(d, c.shuffle[k][2]));
+  return Channels32{ch[0], ch[1], ch[2]};
+}
+
+CUBOID_AVX2 inline __m256i mulShr8(__m256i evens, __m256i odds, const __m256i k[2]) {
+  return _mm256_or_si256(_mm256_mulhi_epu16(evens, k[0]), _mm256_slli_epi16(_mm256_mulhi_epu16(odds, k[1]), 8));
+}
+
+// maybeMask() on 32 pixels, the same operations on 256 bits: bit k for pixel k.
+CUBOID_AVX2 inline std::uint32_t maybeMask32(const Channels32& p, const WideConsts& c) {
+  const __m256i zero = _mm256_setzero_si256(), lowBytes = _mm256_set1_epi16(0x00FF);
+  const __m256i v = _mm256_max_epu8(_mm256_max_epu8(p.r, p.g), p.b);
+  const __m256i d = _mm256_sub_epi8(v, _mm256_min_epu8(_mm256_min_epu8(p.r, p.g), p.b));
+  const __m256i vEven = _mm256_and_si256(v, lowBytes), vOdd = _mm256_andnot_si256(lowBytes, v);
+  const __m256i dEven = _mm256_and_si256(d, lowBytes), dOdd = _mm256_andnot_si256(lowBytes, d);
+  __m256i fail = _mm256_or_si256(_mm256_subs_epu8(c.vMin, v), _mm256_subs_epu8(mulShr8(vEven, vOdd, c.satK), d));
+  if (_mm256_movemask_epi8(_mm256_cmpeq_epi8(fail, zero)) == 0) return 0;
+  const __m256i isG = _mm256_cmpeq_epi8(p.g, v);
+  const __m256i greenSum = _mm256_adds_epu8(_mm256_subs_epu8(p.r, p.b), mulShr8(dEven, dOdd, c.greenK));
+  fail = _mm256_or_si256(fail, _mm256_and_si256(isG, _mm256_subs_epu8(greenSum, d)));
+  const __m256i hueOver = _mm256_subs_epu8(_mm256_subs_epu8(p.g, p.b), mulShr8(dEven, dOdd, c.redHueK));
+  const __m256i satUnder = _mm256_subs_epu8(mulShr8(vEven, vOdd, c.redSatK), d);
+  fail = _mm256_or_si256(fail, _mm256_andnot_si256(isG, _mm256_min_epu8(hueOver, satUnder)));
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(fail, zero)));
+}
+
+CUBOID_AVX2 inline Channels laneOf(const Channels32& p, int lane) {
+  if (lane == 0) return Channels{_mm256_castsi256_si128(p.r), _mm256_castsi256_si128(p.g), _mm256_castsi256_si128(p.b)};
+  return Channels{_mm256_extracti128_si256(p.r, 1), _mm256_extracti128_si256(p.g, 1), _mm256_extracti128_si256(p.b, 1)};
+}
+
+// labelImage() with the pre-test on, AVX2: every 32-pixel step is tested (no backoff: the
+// test costs half of what it does on 16 pixels, and a chunk it rejects costs no look-up),
+// and of a step that passes, each half with a passing pixel is looked up as SSE2's chunks
+// are. A row's last 16..31 pixels go through SSE2's chunk, the rest pixel by pixel. The
+// span runs from the first looked-up half to the end of the last.
+CUBOID_AVX2 void labelImageAvx2(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels,
+                                RowSpan* spans, const std::uint32_t* cellBase, const std::uint8_t* blocks,
+                                const ClassTable::PreTest& pre) {
+  const int w = rgb.width;
+  const WideConsts wide = wideConsts(pre);
+  const PreTestConsts consts = preTestConsts(pre);
+  ChunkIndices ix;
+  for (int y = 0; y < rgb.height; ++y) {
+    const std::uint8_t* in = reinterpret_cast<const std::uint8_t*>(rgb.row(y));
+    std::uint8_t* const out = labels.row(y);
+    int lo = w, hi = 0, x = 0;
+    for (; x + 2 * kChunk <= w; x += 2 * kChunk, in += 6 * kChunk) {
+      const Channels32 p = loadChannels32(in, wide);
+      const std::uint32_t m = maybeMask32(p, wide);
+      if (m == 0) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), _mm256_setzero_si256());
+        continue;
+      }
+      for (int lane = 0; lane < 2; ++lane) {
+        std::uint8_t* const o = out + x + kChunk * lane;
+        if (((m >> (kChunk * lane)) & 0xFFFFu) == 0) {
+          storeZeros(o);
+          continue;
+        }
+        const int at = x + kChunk * lane;
+        lo = lo < at ? lo : at;
+        hi = at + kChunk;
+        chunkIndices(laneOf(p, lane), ix);
+        lookupChunk(ix, cellBase, blocks, o);
+      }
+    }
+    if (x + kChunk <= w) {
+      const Channels p = loadChannels(in);
+      if (maybeMask(p, consts) == 0) {
+        storeZeros(out + x);
+      } else {
+        lo = lo < x ? lo : x;
+        hi = x + kChunk;
+        chunkIndices(p, ix);
+        lookupChunk(ix, cellBase, blocks, out + x);
+      }
+      x += kChunk;
+      in += 3 * kChunk;
+    }
+    for (; x < w; ++x, in += 3) {
+      out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
+      if (out[x] != 0) {
+        lo = lo < x ? lo : x;
+        hi = x + 1;
+      }
+    }
+    if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
+  }
+}
+
+CUBOID_AVX2 std::uint32_t preTestMask32Avx2(const std::uint8_t* rgb96, const ClassTable::PreTest& pre) {
+  const WideConsts wide = wideConsts(pre);
+  return maybeMask32(loadChannels32(rgb96, wide), wide);
+}
+
+bool cpuHasAvx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}
+#else
+bool cpuHasAvx2() { return false; }
+#endif
+
 }  // namespace
 
 void ClassTable::configurePreTest() {
@@ -478,12 +655,41 @@ void ClassTable::configurePreTest() {
     return ok;
   });
   if (ok && n > 0) flush();
+#if defined(CUBOID_CLASS_TABLE_AVX2)
+  // Step 4b: the same for the AVX2 test where the CPU has it, 32 colours at a time.
+  if (ok && wideSupported_) {
+    std::uint8_t wideChunk[6 * kChunk];
+    int m = 0;
+    const auto flushWide = [&]() {
+      for (int k = m; k < 2 * kChunk; ++k) std::memcpy(wideChunk + 3 * k, wideChunk, 3);
+      ok = ok && preTestMask32Avx2(wideChunk, preTest_) == 0xFFFFFFFFu;
+      m = 0;
+    };
+    forEachLabelled([&](int r, int g, int b) {
+      wideChunk[3 * m] = static_cast<std::uint8_t>(r);
+      wideChunk[3 * m + 1] = static_cast<std::uint8_t>(g);
+      wideChunk[3 * m + 2] = static_cast<std::uint8_t>(b);
+      if (++m == 2 * kChunk) flushWide();
+      return ok;
+    });
+    if (ok && m > 0) flushWide();
+  }
+#endif
   preTest_.enabled = ok;
 }
 
 std::uint32_t ClassTable::preTestMask16(const std::uint8_t* rgb48) const {
   return maybeMask(loadChannels(rgb48), preTestConsts(preTest_));
 }
+
+std::uint32_t ClassTable::preTestMask32(const std::uint8_t* rgb96) const {
+#if defined(CUBOID_CLASS_TABLE_AVX2)
+  if (wide_) return preTestMask32Avx2(rgb96, preTest_);
+#endif
+  return preTestMask16(rgb96) | (preTestMask16(rgb96 + 3 * kChunk) << kChunk);
+}
+
+bool ClassTable::wideSimdSupported() { return cpuHasAvx2(); }
 
 void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<std::uint8_t>& labels,
                             RowSpan* spans) const {
@@ -493,6 +699,12 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
   const std::uint8_t* const blocks = blocks_.data();
   const PreTest pre = preTest_;
   const PreTestConsts consts = preTestConsts(pre);
+#if defined(CUBOID_CLASS_TABLE_AVX2)
+  if (pre.enabled && wide_) {
+    labelImageAvx2(rgb, labels, spans, cellBase, blocks, pre);
+    return;
+  }
+#endif
   ChunkIndices ix;
   // Which chunks get the pre-test is a speed choice only: a chunk that is not tested, or
   // not rejected, is looked up, which is always exact. The test pays where whole chunks are

@@ -110,6 +110,16 @@ public:
   }
   /// The SIMD pre-test (as labelImage runs it) on 16 RGB pixels: bit k set if pixel k passes.
   std::uint32_t preTestMask16(const std::uint8_t* rgb48) const;
+  /// The same on 32 pixels: the AVX2 test when wideSimd() is on, else two 16-pixel masks.
+  std::uint32_t preTestMask32(const std::uint8_t* rgb96) const;
+
+  /// Whether this CPU runs labelImage()'s AVX2 path (x86-64 builds only; checked once).
+  static bool wideSimdSupported();
+  /// Whether labelImage() takes the AVX2 path: on by default where it is supported. Both
+  /// paths label every pixel alike; only their row spans and speed differ.
+  bool wideSimd() const { return wide_; }
+  /// Turns the AVX2 path off (or back on where supported), e.g. to test or time the other.
+  void setWideSimd(bool on) { wide_ = on && wideSupported_; }
 
   int classCount() const { return classCount_; }
   /// Fraction of cells that own a block (lie on a box boundary).
@@ -134,6 +144,8 @@ private:
   int classCount_ = 0;
   int mixedCells_ = 0;
   int yuvMixedCells_ = 0;
+  bool wideSupported_ = wideSimdSupported();
+  bool wide_ = wideSupported_;
 
   void configurePreTest();
 };

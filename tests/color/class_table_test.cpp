@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -44,13 +46,42 @@ std::vector<std::vector<BrickClass>> oddConfigurations() {
   return all;
 }
 
+// The labelling paths of this CPU: SSE2 (or NEON, or scalar) always, and AVX2 where the CPU
+// has it. Each call of `check` runs with one of them selected on `t`; `path` names it.
+template <typename Check>
+void forEachPath(ClassTable& t, Check check) {
+  t.setWideSimd(false);
+  check("16-pixel");
+  if (ClassTable::wideSimdSupported()) {
+    t.setWideSimd(true);
+    ASSERT_TRUE(t.wideSimd());
+    check("AVX2");
+  }
+}
+
+TEST(ClassTablePreTest, WideSimdIsOnWhereSupportedAndCanBeTurnedOff) {
+  ClassTable t;
+  ASSERT_TRUE(t.configure(Config::defaults().classes).isOk());
+  EXPECT_EQ(t.wideSimd(), ClassTable::wideSimdSupported());
+  t.setWideSimd(false);
+  EXPECT_FALSE(t.wideSimd());
+  t.setWideSimd(true);
+  EXPECT_EQ(t.wideSimd(), ClassTable::wideSimdSupported());
+#if defined(__x86_64__) && !defined(CUBOID_CLASS_TABLE_NO_AVX2) && !defined(CUBOID_CLASS_TABLE_SCALAR)
+  // Said plainly rather than skipped: on an x86-64 CPU without AVX2 the tests below cover
+  // the SSE2 path only.
+  if (!ClassTable::wideSimdSupported()) std::printf("note: this CPU has no AVX2; only the SSE2 labelling path is tested\n");
+#endif
+}
+
 TEST(ClassTablePreTest, NeverRejectsALabelledColourAndSimdEqualsScalar) {
   for (const std::vector<BrickClass>& classes : oddConfigurations()) {
     ClassTable t;
     ASSERT_TRUE(t.configure(classes).isOk());
     const ClassTable::PreTest pre = t.preTest();
     EXPECT_TRUE(pre.enabled) << classes[0].name;
-    std::uint8_t chunk[48];
+    std::uint8_t chunk[48], wide[96];
+    std::uint32_t previous = 0;
     long passed = 0;
     for (int r = 0; r < 256; ++r) {
       for (int g = 0; g < 256; ++g) {
@@ -69,6 +100,16 @@ TEST(ClassTablePreTest, NeverRejectsALabelledColourAndSimdEqualsScalar) {
           }
           const std::uint32_t got = t.preTestMask16(chunk);
           if (got != want) FAIL() << classes[0].name << ": simd " << got << " scalar " << want << " at " << r << "," << g << "," << b0;
+          // The 32-pixel test (AVX2 where supported) on this chunk followed by the previous
+          // one: both halves must equal the scalar twin.
+          std::memcpy(wide + 48, chunk, 48);
+          if (b0 > 0) {
+            const std::uint32_t got32 = t.preTestMask32(wide);
+            if (got32 != (previous | (want << 16)))
+              FAIL() << classes[0].name << ": 32-pixel " << got32 << " scalar " << (previous | (want << 16)) << " at " << r << "," << g << "," << b0;
+          }
+          std::memcpy(wide, chunk, 48);
+          previous = want;
         }
       }
     }
@@ -157,18 +198,22 @@ TEST(ClassTablePreTest, ImagesOfAnyWidthAndStrideEqualPerPixelLookup) {
   for (const std::vector<BrickClass>& classes : oddConfigurations()) {
     ClassTable t;
     ASSERT_TRUE(t.configure(classes).isOk());
-    std::uint64_t seed = 1;
-    for (int width : {1, 2, 15, 16, 17, 31, 32, 33, 47, 100, 259, 640}) {
-      checkImage(t, width, 9, 3 * static_cast<std::size_t>(width), seed++);      // packed rows
-      checkImage(t, width, 9, 3 * static_cast<std::size_t>(width) + 7, seed++);  // odd stride
-    }
+    forEachPath(t, [&](const char* path) {
+      SCOPED_TRACE(path);
+      std::uint64_t seed = 1;
+      for (int width : {1, 2, 15, 16, 17, 31, 32, 33, 47, 48, 63, 64, 65, 100, 259, 640, 848}) {
+        checkImage(t, width, 9, 3 * static_cast<std::size_t>(width), seed++);      // packed rows
+        checkImage(t, width, 9, 3 * static_cast<std::size_t>(width) + 7, seed++);  // odd stride
+      }
+    });
   }
 }
 
 // The spans of grey ground with a red patch: a row of ground only has none; a row through
-// the patch spans from the first chunk it looked up, the patch's, to the end of the last,
-// at most kMaxBackoff (16) chunks after the patch; a patch in the row's tail (not a whole
-// chunk) spans just its pixels.
+// the patch spans from the first chunk it looked up, the patch's, to the end of the last:
+// on the 16-pixel path at most kMaxBackoff (16) chunks after the patch, on the AVX2 path
+// (every chunk tested) the end of the patch's last chunk; a patch in the row's tail (not a
+// whole chunk) spans just its pixels.
 TEST(ClassTablePreTest, RowSpansHoldTheLookedUpChunksOnly) {
   ClassTable t;
   ASSERT_TRUE(t.configure(Config::defaults().classes).isOk());
@@ -180,16 +225,19 @@ TEST(ClassTablePreTest, RowSpansHoldTheLookedUpChunksOnly) {
     for (int x = 0; x < w; ++x) rgb.at(x, y) = Rgb8{128, 128, 128};
   for (int x = 100; x < 120; ++x) rgb.at(x, 2) = Rgb8{210, 30, 30};
   rgb.at(w - 3, 4) = Rgb8{210, 30, 30};
-  std::vector<RowSpan> spans(static_cast<std::size_t>(h), RowSpan{-1, -1});
-  t.labelImage(rgb.view().asConst(), lab.view(), spans.data());
-  EXPECT_EQ(spans[0].x0, 0);
-  EXPECT_EQ(spans[0].x1, 0);
-  EXPECT_EQ(spans[2].x0, 96);  // chunk 6 holds column 100
-  EXPECT_GE(spans[2].x1, 128);
-  EXPECT_LE(spans[2].x1, 128 + 16 * 16);
-  EXPECT_EQ(lab.at(100, 2), 1);  // red, the first class
-  EXPECT_EQ(spans[4].x0, w - 3);
-  EXPECT_EQ(spans[4].x1, w - 2);
+  forEachPath(t, [&](const char* path) {
+    SCOPED_TRACE(path);
+    std::vector<RowSpan> spans(static_cast<std::size_t>(h), RowSpan{-1, -1});
+    t.labelImage(rgb.view().asConst(), lab.view(), spans.data());
+    EXPECT_EQ(spans[0].x0, 0);
+    EXPECT_EQ(spans[0].x1, 0);
+    EXPECT_EQ(spans[2].x0, 96);  // chunk 6 holds column 100
+    EXPECT_GE(spans[2].x1, 128);
+    EXPECT_LE(spans[2].x1, t.wideSimd() ? 128 : 128 + 16 * 16);
+    EXPECT_EQ(lab.at(100, 2), 1);  // red, the first class
+    EXPECT_EQ(spans[4].x0, w - 3);
+    EXPECT_EQ(spans[4].x1, w - 2);
+  });
 }
 
 TEST(ClassTableYuyv, ImagesOfAnyEvenWidthAndStrideEqualPerPixelLookup) {
@@ -229,7 +277,7 @@ TEST(ClassTablePreTest, EveryColourThroughLabelImageForOddConfigurations) {
   for (const std::vector<BrickClass>& classes : oddConfigurations()) {
     ClassTable t;
     ASSERT_TRUE(t.configure(classes).isOk());
-    EXPECT_TRUE(test::labelImageMatchesEveryColour(t)) << classes[0].name;
+    forEachPath(t, [&](const char* path) { EXPECT_TRUE(test::labelImageMatchesEveryColour(t)) << classes[0].name << ", " << path; });
   }
 }
 
