@@ -30,7 +30,9 @@ namespace cuboid {
 /// Before that, a conservative pre-test (PreTest: a value/saturation cone and two limits by
 /// hue, fitted to the labelled colours at configure and checked there on every one of them)
 /// writes 0 for chunks in which no pixel can be labelled (grey, dark or pale ground, grass,
-/// sand), without any table read.
+/// sand), without any table read. On x86-64 CPUs with AVX2 (found at run time, wideSimd())
+/// the pre-test runs on 32 pixels a step and on every step; the halves it passes are looked
+/// up as above. The labels are the same on either path.
 /// labelYuyvImage() does the same over a second two-level table indexed by (Y, U, V), whose
 /// every entry is labelYuv() of its triple (BT.601 yuvToRgb, then the RGB table), so a YUYV
 /// pixel costs about what an RGB one does (no pre-test there; the table adds ~2 MiB). Tests
