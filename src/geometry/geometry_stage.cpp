@@ -42,6 +42,14 @@ constexpr float kMaxUnexplainedSpill = 0.3f;
 constexpr float kFarRingM = 0.25f;
 constexpr int kMaxFarRingPx = 60;
 constexpr int kUnexplainedBandPx = 3;
+// The pixel widths above were tuned on the D435's 640x360 colour stream (fx 454.04 px). A
+// band that absorbs a pose's misfit and an edge's blur covers an angle, not a pixel count: at
+// another colour resolution it scales with the focal length (at least one pixel).
+constexpr double kTunedColorFx = 454.04;
+int scaledPx(int px, double colorFx) {
+  const long v = std::lround(static_cast<double>(px) * colorFx / kTunedColorFx);
+  return v < 1 ? 1 : (v > 1024 ? 1024 : static_cast<int>(v));
+}
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
@@ -942,10 +950,11 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
   if (!judged) return;
   // Every top's silhouette, grown by the band, once: each explains the others' bands.
   topSilhouettes_.clear();
-  for (const TopBox& t : tops_)
-    topSilhouettes_.push(SilhouetteFit::grownSilhouette(reg_, t.box, t.pose, kUnexplainedBandPx));
+  const double colorFx = reg_.calibration().color.fx;
+  const int bandPx = scaledPx(kUnexplainedBandPx, colorFx);
+  for (const TopBox& t : tops_) topSilhouettes_.push(SilhouetteFit::grownSilhouette(reg_, t.box, t.pose, bandPx));
   const auto label = static_cast<std::uint8_t>(request.classId + 1);
-  const auto fx = static_cast<float>(reg_.calibration().color.fx);
+  const auto fx = static_cast<float>(colorFx);
   bool any = false;
   for (std::size_t t = 0; t < tops_.size(); ++t) {
     if (!tops_[t].judged) continue;
@@ -960,9 +969,9 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
     const BoxOnPlane& box = tops_[t].box;
     const BoxPose& pose = tops_[t].pose;
     const float z = pose.a * box.e1[2] + pose.b * box.e2[2] + (box.topM - box.d) * box.n[2];
-    const int farPx = z > 0.1f ? std::min(kMaxFarRingPx, static_cast<int>(kFarRingM * fx / z + 0.5f)) : 0;
+    const int farPx = z > 0.1f ? std::min(scaledPx(kMaxFarRingPx, colorFx), static_cast<int>(kFarRingM * fx / z + 0.5f)) : 0;
     bool groundOfClass = false;
-    if (farPx > kUnexplainedBandPx) {
+    if (farPx > bandPx) {
       const PairBand far = SilhouetteFit::bandUnexplained(request.classMap, label, topSilhouettes_.data(),
                                                           topSilhouettes_.size(), t, farPx);
       groundOfClass = far.band > 0 && static_cast<float>(far.unexplained) > kMaxUnexplainedSpill *

@@ -31,12 +31,29 @@ struct RoiRun {
 // Renders the scene and verifies the colour box `roi` with the class `classId`.
 // groundLabel: with the class map, a label given to every pixel of no class (ground that
 // reads as a brick's colour).
+// rimPx: every pixel of no class within rimPx (a square) of a class pixel takes its label,
+// the rim of a brick's colour that a real colour camera's blur and demosaicing add.
 RoiRun runRoi(const SynthScene& scene, int classId, const int roi[4], bool useClassMap = false,
-              const Config& config = Config::defaults(), std::uint8_t groundLabel = 0) {
+              const Config& config = Config::defaults(), std::uint8_t groundLabel = 0, int rimPx = 0) {
   Image<std::uint16_t> depth;
   scene.renderDepth(depth);
   Image<std::uint8_t> classMap;
   if (useClassMap) scene.renderClassMap(classMap);
+  if (rimPx > 0) {
+    Image<std::uint8_t> crisp(classMap.width(), classMap.height());
+    for (int y = 0; y < classMap.height(); ++y)
+      for (int x = 0; x < classMap.width(); ++x) crisp.at(x, y) = classMap.at(x, y);
+    for (int y = 0; y < classMap.height(); ++y)
+      for (int x = 0; x < classMap.width(); ++x)
+        for (int dy = -rimPx; dy <= rimPx && classMap.at(x, y) == 0; ++dy)
+          for (int dx = -rimPx; dx <= rimPx; ++dx) {
+            const int u = x + dx, v = y + dy;
+            if (u >= 0 && v >= 0 && u < classMap.width() && v < classMap.height() && crisp.at(u, v) != 0) {
+              classMap.at(x, y) = crisp.at(u, v);
+              break;
+            }
+          }
+  }
   for (int y = 0; groundLabel != 0 && y < classMap.height(); ++y) {
     std::uint8_t* row = classMap.row(y);
     for (int x = 0; x < classMap.width(); ++x) row[x] = row[x] == 0 ? groundLabel : row[x];
@@ -1189,6 +1206,45 @@ TEST(GeometryStage, AColourFitOnGroundOfTheClassIsNotUsed) {
   EXPECT_GE(nearWithoutColour, placed - 1);
   EXPECT_EQ(near, nearWithoutColour);
   std::printf("[ class ground ] %d bricks: %d within 6 cm (%d with no colour fit)\n", placed, near, nearWithoutColour);
+}
+
+// Step 10i's bands (and its far ring's cap) are pixel widths tuned at 640x360; they cover an
+// angle, so at 1280x720 (fx 908 px) they are twice as wide. A brick's colour comes with a rim
+// of blur about one pixel wide at 640x360 and two at 1280x720: with 3-pixel bands at both
+// sizes, that rim alone filled most of the band and whole tops were dropped (`hard` with its
+// colour upscaled to 1280x720 lost 4 of 84 bricks, all this way).
+TEST(GeometryStage, TopsAtTwiceTheColourResolutionAreConfirmedAsAtTheDefault) {
+  int placed = 0, found[2] = {0, 0}, spill[2] = {0, 0};
+  for (int k = 0; k < 8; ++k) {
+    const int classId = k % 4;
+    const float length = classId == 0 ? 0.3f : (classId == 1 ? 0.6f : (classId == 2 ? 1.2f : 1.8f));
+    SynthScene scene = sceneWithBrick(2.2f + 0.1f * static_cast<float>(k), 0.75f,
+                                      brickOf(classId, length, -0.7f + 0.2f * static_cast<float>(k)));
+    scene.seed = static_cast<std::uint64_t>(1700 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    for (int scale = 1; scale <= 2; ++scale) {
+      SynthScene s = scene;
+      Intrinsics& c = s.calib.color;
+      c.width *= scale;
+      c.height *= scale;
+      c.fx *= scale;
+      c.fy *= scale;
+      c.ppx = (c.ppx + 0.5) * scale - 0.5;
+      c.ppy = (c.ppy + 0.5) * scale - 0.5;
+      int roi[4];
+      s.colorRoi(0, roi);
+      const RoiRun run = runRoi(s, classId, roi, true, Config::defaults(), 0, scale - 1);
+      for (const Detection& d : run.detections) found[scale - 1] += distance(d.centerM, s.topCenter(0)) < 0.05f ? 1 : 0;
+      spill[scale - 1] += static_cast<int>(run.stats.get(Counter::RejectedSpill));
+    }
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_GE(found[0], placed - 1);
+  EXPECT_GE(found[1], found[0]);
+  EXPECT_EQ(spill[1], 0);
+  std::printf("[ 1280x720 ] %d bricks: %d found at 640x360 (%d dropped by the spill), %d at 1280x720 (%d)\n", placed,
+              found[0], spill[0], found[1], spill[1]);
 }
 
 // Step 10i: two red bricks side by side make a 0.4 x 0.3 m block of their colour, which far
