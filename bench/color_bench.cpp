@@ -2,6 +2,7 @@
 // Colour-stage benchmarks on seeded 640x360 scenes (grass, sand, five bricks, noise), RGB and YUYV.
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <vector>
 
 #include "color/color_stage.h"
@@ -108,9 +109,12 @@ void BM_ColorStageSynth(benchmark::State& state) {
 }
 
 // The parts on their own: class labelling, and components on a labelled frame.
+// Argument: 1 for labelImage's AVX2 path where the CPU has it, 0 for the 16-pixel path.
 void BM_ClassLabelRgb(benchmark::State& state) {
   ClassTable table;
   if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  table.setWideSimd(state.range(0) != 0);
+  state.SetLabel(table.wideSimd() ? "AVX2" : "16-pixel");
   Image<std::uint8_t> labels(kWidth, kHeight);
   const Scenes& s = scenes();
   std::size_t i = 0;
@@ -142,13 +146,14 @@ void BM_ClassLabelSynth(benchmark::State& state) {
   if (!renderSynthFrames(state, name, frames)) return;
   ClassTable table;
   if (!table.configure(Config::defaults().classes).isOk()) state.SkipWithError("configure failed");
+  table.setWideSimd(state.range(1) != 0);  // as BM_ClassLabelRgb's argument
   Image<std::uint8_t> labels(kWidth, kHeight);
   std::size_t i = 0;
   for (auto _ : state) {
     table.labelImage(frames[i++ % frames.size()].view().asConst(), labels.view());
     benchmark::DoNotOptimize(labels.row(0));
   }
-  state.SetLabel(name);
+  state.SetLabel(std::string(name) + (table.wideSimd() ? ", AVX2" : ", 16-pixel"));
 }
 
 // What the frame loop no longer pays: painting the 32-bit component map (on demand only).
@@ -192,9 +197,9 @@ void BM_ClassTableConfigure(benchmark::State& state) {
 BENCHMARK(BM_ColorStageRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ColorStageYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ColorStageSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(BM_ClassLabelRgb)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassLabelRgb)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassLabelYuyv)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(BM_ClassLabelSynth)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ClassLabelSynth)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ComponentMapPaint)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_Components)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(BM_ClassTableConfigure)->Unit(benchmark::kMillisecond)->Iterations(3);
