@@ -402,6 +402,20 @@ inline void lookupChunk(const ChunkIndices& ix, const std::uint32_t* cellBase, c
   for (int k = 0; k < kChunk; ++k) out[k] = blocks[cellBase[ix.cell[k]] + ix.fine[k]];
 }
 
+// A row's last pixels, from column x (fewer than a chunk), one look-up each, and the row's
+// span: columns lo..hi looked up so far, widened to the tail's labelled pixels.
+inline RowSpan finishRow(const std::uint8_t* in, std::uint8_t* out, int x, int w, const std::uint32_t* cellBase,
+                         const std::uint8_t* blocks, int lo, int hi) {
+  for (; x < w; ++x, in += 3) {
+    out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
+    if (out[x] != 0) {
+      lo = lo < x ? lo : x;
+      hi = x + 1;
+    }
+  }
+  return lo < hi ? RowSpan{lo, hi} : RowSpan{};
+}
+
 
 #if defined(CUBOID_CLASS_TABLE_AVX2)
 // The AVX2 path: 32 pixels (96 bytes) a step, each 128-bit lane holding 16 of them, so the
@@ -495,6 +509,15 @@ CUBOID_AVX2 inline std::uint32_t maybeMask32(const Channels32& p, const WideCons
   return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(fail, zero)));
 }
 
+// Looks up the chunk at column x of the row `out` and widens the row's span lo..hi to it.
+inline void lookUpChunkAt(const Channels& p, int x, std::uint8_t* out, ChunkIndices& ix, const std::uint32_t* cellBase,
+                          const std::uint8_t* blocks, int& lo, int& hi) {
+  lo = lo < x ? lo : x;
+  hi = x + kChunk;
+  chunkIndices(p, ix);
+  lookupChunk(ix, cellBase, blocks, out + x);
+}
+
 CUBOID_AVX2 inline Channels laneOf(const Channels32& p, int lane) {
   if (lane == 0) return Channels{_mm256_castsi256_si128(p.r), _mm256_castsi256_si128(p.g), _mm256_castsi256_si128(p.b)};
   return Channels{_mm256_extracti128_si256(p.r, 1), _mm256_extracti128_si256(p.g, 1), _mm256_extracti128_si256(p.b, 1)};
@@ -524,16 +547,12 @@ CUBOID_AVX2 void labelImageAvx2(const ImageView<const Rgb8>& rgb, const ImageVie
         continue;
       }
       for (int lane = 0; lane < 2; ++lane) {
-        std::uint8_t* const o = out + x + kChunk * lane;
-        if (((m >> (kChunk * lane)) & 0xFFFFu) == 0) {
-          storeZeros(o);
-          continue;
-        }
         const int at = x + kChunk * lane;
-        lo = lo < at ? lo : at;
-        hi = at + kChunk;
-        chunkIndices(laneOf(p, lane), ix);
-        lookupChunk(ix, cellBase, blocks, o);
+        if (((m >> (kChunk * lane)) & 0xFFFFu) == 0) {
+          storeZeros(out + at);
+        } else {
+          lookUpChunkAt(laneOf(p, lane), at, out, ix, cellBase, blocks, lo, hi);
+        }
       }
     }
     if (x + kChunk <= w) {
@@ -541,22 +560,13 @@ CUBOID_AVX2 void labelImageAvx2(const ImageView<const Rgb8>& rgb, const ImageVie
       if (maybeMask(p, consts) == 0) {
         storeZeros(out + x);
       } else {
-        lo = lo < x ? lo : x;
-        hi = x + kChunk;
-        chunkIndices(p, ix);
-        lookupChunk(ix, cellBase, blocks, out + x);
+        lookUpChunkAt(p, x, out, ix, cellBase, blocks, lo, hi);
       }
       x += kChunk;
       in += 3 * kChunk;
     }
-    for (; x < w; ++x, in += 3) {
-      out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
-      if (out[x] != 0) {
-        lo = lo < x ? lo : x;
-        hi = x + 1;
-      }
-    }
-    if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
+    const RowSpan span = finishRow(in, out, x, w, cellBase, blocks, lo, hi);
+    if (spans != nullptr) spans[y] = span;
   }
 }
 
@@ -636,44 +646,35 @@ void ClassTable::configurePreTest() {
     }
   }
   preTest_ = pre;
-  // Step 4: the SIMD test itself (maybeMask, the code labelImage runs) on every labelled
-  // colour, 16 at a time; one rejected colour turns the pre-test off.
-  const PreTestConsts consts = preTestConsts(preTest_);
-  std::uint8_t chunk[3 * kChunk];
-  int n = 0;
-  bool ok = true;
-  const auto flush = [&]() {
-    for (int k = n; k < kChunk; ++k) std::memcpy(chunk + 3 * k, chunk, 3);  // pad with a labelled colour
-    ok = ok && maybeMask(loadChannels(chunk), consts) == (1u << kChunk) - 1;
-    n = 0;
-  };
-  forEachLabelled([&](int r, int g, int b) {
-    chunk[3 * n] = static_cast<std::uint8_t>(r);
-    chunk[3 * n + 1] = static_cast<std::uint8_t>(g);
-    chunk[3 * n + 2] = static_cast<std::uint8_t>(b);
-    if (++n == kChunk) flush();
-    return ok;
-  });
-  if (ok && n > 0) flush();
-#if defined(CUBOID_CLASS_TABLE_AVX2)
-  // Step 4b: the same for the AVX2 test where the CPU has it, 32 colours at a time.
-  if (ok && wideSupported_) {
-    std::uint8_t wideChunk[6 * kChunk];
-    int m = 0;
-    const auto flushWide = [&]() {
-      for (int k = m; k < 2 * kChunk; ++k) std::memcpy(wideChunk + 3 * k, wideChunk, 3);
-      ok = ok && preTestMask32Avx2(wideChunk, preTest_) == 0xFFFFFFFFu;
-      m = 0;
+  // Step 4: the SIMD test itself (the code labelImage runs) on every labelled colour, `width`
+  // at a time (a short last group padded with a labelled colour); one rejected colour turns
+  // the pre-test off. `mask` maps 3 * width bytes of RGB to one bit a pixel.
+  const auto passesAll = [&](int width, auto mask) {
+    std::uint8_t chunk[6 * kChunk];
+    const std::uint32_t all = width == 32 ? 0xFFFFFFFFu : (1u << width) - 1;
+    int n = 0;
+    bool ok = true;
+    const auto flush = [&]() {
+      for (int k = n; k < width; ++k) std::memcpy(chunk + 3 * k, chunk, 3);
+      ok = ok && mask(chunk) == all;
+      n = 0;
     };
     forEachLabelled([&](int r, int g, int b) {
-      wideChunk[3 * m] = static_cast<std::uint8_t>(r);
-      wideChunk[3 * m + 1] = static_cast<std::uint8_t>(g);
-      wideChunk[3 * m + 2] = static_cast<std::uint8_t>(b);
-      if (++m == 2 * kChunk) flushWide();
+      chunk[3 * n] = static_cast<std::uint8_t>(r);
+      chunk[3 * n + 1] = static_cast<std::uint8_t>(g);
+      chunk[3 * n + 2] = static_cast<std::uint8_t>(b);
+      if (++n == width) flush();
       return ok;
     });
-    if (ok && m > 0) flushWide();
-  }
+    if (ok && n > 0) flush();
+    return ok;
+  };
+  const PreTestConsts consts = preTestConsts(preTest_);
+  bool ok = passesAll(kChunk, [&](const std::uint8_t* rgb) { return maybeMask(loadChannels(rgb), consts); });
+#if defined(CUBOID_CLASS_TABLE_AVX2)
+  // ... and the AVX2 test where the CPU has it, 32 colours at a time.
+  if (ok && wideSupported_)
+    ok = passesAll(2 * kChunk, [&](const std::uint8_t* rgb) { return preTestMask32Avx2(rgb, preTest_); });
 #endif
   preTest_.enabled = ok;
 }
@@ -754,16 +755,10 @@ void ClassTable::labelImage(const ImageView<const Rgb8>& rgb, const ImageView<st
         chunkIndices(p, ix);
         lookupChunk(ix, cellBase, blocks, o);
       }
-      int x = static_cast<int>(o - out);
-      hi = hi < x ? hi : x;  // skips may run on into the next row
-      for (; x < w; ++x, in += 3) {
-        out[x] = lookup(cellBase, blocks, in[0], in[1], in[2]);
-        if (out[x] != 0) {
-          lo = lo < x ? lo : x;
-          hi = x + 1;
-        }
-      }
-      if (spans != nullptr) spans[y] = lo < hi ? RowSpan{lo, hi} : RowSpan{};
+      const int x = static_cast<int>(o - out);
+      // (Skips may run on into the next row: hi stops at the tail.)
+      const RowSpan span = finishRow(in, out, x, w, cellBase, blocks, lo, hi < x ? hi : x);
+      if (spans != nullptr) spans[y] = span;
     }
   };
   if (pre.enabled) {
