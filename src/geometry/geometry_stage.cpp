@@ -54,6 +54,8 @@ int scaledPx(int px, double colorFx) {
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
 constexpr float kMaxSingleSpill = 0.2f;
+// Step 10c''': an outline at least this wide for its length does not tell the top's yaw.
+constexpr float kSquareOutlineRatio = 0.8f;
 // Step 10g: a colour fit that ends this close to its reach goes on once more from there.
 constexpr float kReachMarginM = 0.02f;
 // Step 10b''': a cluster is split by level only while the noise is under this share of a brick.
@@ -1464,18 +1466,29 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // colour decides: the class's box posed on the mask from the outline must hold the class
   // (kMinSingleAgreement of its pixels) and the band around it must be nearly free of it
   // (at most kMaxSingleSpill): the colour ends where one brick does, so the outline's width
-  // is the depth's error (two touching bricks leave the class in the band).
+  // is the depth's error (two touching bricks leave the class in the band). On any level:
+  // a top wider than one brick (a 0.4 m cube's) leaves the class in the band as well.
   // That fit, from the outline, is the one step 10g starts with: kept for it.
   bool sizedByColour = false;
   BoxPose sizedPose{rect.cx, rect.cy, rect.angleRad};
   SilhouetteScore sizedScore;
+  // An outline nearly as wide as it is long does not tell the brick's yaw (a red top widened
+  // by noise to 0.35 x 0.35 m at 4 m came out 45 degrees off), and the fit turns the box by
+  // kMaxYawChangeRad at most: then it starts from the outline's diagonals and its other axis
+  // as well, and the first start that fits decides.
   if (kind == ClusterKind::Whole && lengthFits && !widthFits && widthM > dims.widthM && widthM <= 2.5f * dims.widthM &&
-      level == 1 && range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 && !request.classMap.empty()) {
-    sizedByColour = colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1),
-                                  brickBox(dims, kh), params_.colorFitMaxShiftM, &sizedPose, &sizedScore) &&
-                    sizedScore.band > 0 &&
-                    static_cast<float>(sizedScore.matched) >= kMinSingleAgreement * static_cast<float>(sizedScore.inside) &&
-                    static_cast<float>(sizedScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(sizedScore.band);
+      range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 && !request.classMap.empty()) {
+    const bool yawUnknown = widthM >= kSquareOutlineRatio * lengthM;
+    constexpr float kStartYaws[4] = {0.0f, 0.78539816f, -0.78539816f, 1.5707963f};
+    for (int start = 0; start < (yawUnknown ? 4 : 1) && !sizedByColour; ++start) {
+      sizedPose = BoxPose{rect.cx, rect.cy, rect.angleRad + kStartYaws[start]};
+      sizedByColour =
+          colorFit_.fit(reg_, request.classMap, static_cast<std::uint8_t>(request.classId + 1), brickBox(dims, kh),
+                        params_.colorFitMaxShiftM, &sizedPose, &sizedScore) &&
+          sizedScore.band > 0 &&
+          static_cast<float>(sizedScore.matched) >= kMinSingleAgreement * static_cast<float>(sizedScore.inside) &&
+          static_cast<float>(sizedScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(sizedScore.band);
+    }
   }
   if (!sizedByColour && (!lengthFits || !widthFits)) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering

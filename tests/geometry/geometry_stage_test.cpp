@@ -1548,5 +1548,40 @@ TEST(GeometryStage, TinyCapacitiesAreCountedNotCrashed) {
   }
 }
 
+// A red brick 4.2-4.6 m away, on the ground or stacked on a grey box: the noise widens its
+// depth outline to about its length (0.35 x 0.35 m in `hard`), so the outline's axes say
+// nothing of its yaw, and a colour fit started on them ended 45 degrees off with the class
+// left in its band (step 10c'''). The fit now starts from the outline's diagonals and its
+// other axis as well, and step 10c''' applies on the second level too. 16 of these 16 views
+// are confirmed; 14 without those two changes (one on the ground, one stacked).
+TEST(GeometryStage, AFarRedTopWithASquareOutlineIsFittedAtItsOwnYaw) {
+  int placed = 0, found = 0;
+  for (int k = 0; k < 16; ++k) {
+    SynthBox brick = brickOf(0, 0.3f, -0.75f + 0.1f * static_cast<float>(k));
+    const bool stacked = k % 2 == 1;
+    SynthScene scene = sceneWithBrick(3.0f + 0.05f * static_cast<float>(k % 5), 0.75f, brick);
+    if (stacked) {
+      SynthBox base;
+      base.classId = -1;
+      base.lengthM = base.widthM = 0.5f;
+      base.a = scene.boxes[0].a;
+      base.b = scene.boxes[0].b;
+      base.yawRad = 0.3f;
+      scene.boxes[0].baseM = 0.2f;
+      scene.boxes.push_back(base);
+    }
+    scene.seed = static_cast<std::uint64_t>(1900 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    EXPECT_LE(run.detections.size(), 1u) << "k " << k;
+    for (const Detection& d : run.detections)
+      if (distance(d.centerM, scene.topCenter(0)) < 0.1f) ++found;
+  }
+  ASSERT_GE(placed, 12);
+  EXPECT_GE(found, placed - 1);
+  std::printf("[ square red ] %d bricks: %d found\n", placed, found);
+}
+
 }  // namespace
 }  // namespace cuboid
