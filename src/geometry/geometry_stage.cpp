@@ -220,7 +220,8 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   pieces_.init(static_cast<std::size_t>(maxClusters_));
   // A cluster puts out at most two tops (a colour pair, step 10c'').
   tops_.init(2 * static_cast<std::size_t>(maxClusters_));
-  topSilhouettes_.init(2 * static_cast<std::size_t>(maxClusters_));
+  cutNeighbours_.init(2 * static_cast<std::size_t>(maxClusters_));
+  topSilhouettes_.init(4 * static_cast<std::size_t>(maxClusters_));
   clusterStart_.init(static_cast<std::size_t>(maxClusters_) + 1);
   cursor_.init(static_cast<std::size_t>(maxClusters_));
   clusterSize_.init(roiCap);  // cluster() numbers at most one cluster a point
@@ -926,6 +927,7 @@ RoiOutcome GeometryStage::verify(const RoiRequest& request, ImageView<const std:
   bool confirmed = false;
   pieces_.clear();
   tops_.clear();
+  cutNeighbours_.clear();
   const std::size_t outBegin = out.size();
   for (int c = 0; c < kept; ++c) {
     const std::size_t b = clusterStart_[static_cast<std::size_t>(c)], e = clusterStart_[static_cast<std::size_t>(c) + 1];
@@ -955,6 +957,8 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
   const double colorFx = reg_.calibration().color.fx;
   const int bandPx = scaledPx(kUnexplainedBandPx, colorFx);
   for (const TopBox& t : tops_) topSilhouettes_.push(SilhouetteFit::grownSilhouette(reg_, t.box, t.pose, bandPx));
+  for (const TopBox& t : cutNeighbours_)
+    topSilhouettes_.push(SilhouetteFit::grownSilhouette(reg_, t.box, t.pose, bandPx));
   const auto label = static_cast<std::uint8_t>(request.classId + 1);
   const auto fx = static_cast<float>(colorFx);
   bool any = false;
@@ -1351,14 +1355,21 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.widthM[slot] = widthM;
     debug_.heightM[slot] = medianH;
   }
-  if (partial) {
+  const auto rejectPartial = [&] {
+    if (partialParent_ && kind == ClusterKind::Strip && haveRect)
+      cutNeighbours_.push(TopBox{brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad}, false, false, 0});
     // Cut by the box's border at a top's height: possibly a piece of a top that continues
     // beyond the box (see lastRoiHadUndersizedTop()).
     if (kind == ClusterKind::Whole && std::fabs(medianH - kh) <= params_.heightToleranceM + medNoise) undersizedTop_ = true;
     stats.add(Counter::RejectedPartial);
     verdict(ClusterVerdict::Partial);
     return false;
-  }
+  };
+  // A cut cluster larger than a brick may be a whole brick beside one that runs out of the
+  // box or the image: it is cut into strips as in step 10c' (each strip is tested for being
+  // cut on its own); whatever else it fails, it stays partial.
+  const bool partialSplit = partial && kind == ClusterKind::Whole && params_.maxSplitBricks > 1 && !silhouette;
+  if (partial && !partialSplit) return rejectPartial();
   // Beyond maxConfirmRangeM (scaled for a noisier frame, see confirmRange_) the depth
   // noise is several brick heights and a centre is no
   // longer good to 10 cm: the top stays an unconfirmed region.
@@ -1370,6 +1381,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const auto range = static_cast<float>(rangeD);
   {
     if (rangeD > static_cast<double>(confirmRange_)) {
+      if (partialSplit) return rejectPartial();
       stats.add(Counter::RejectedRange);
       verdict(ClusterVerdict::Range);
       return false;
@@ -1424,6 +1436,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   const bool highOk = medianH <= kh + params_.planeDistanceM + medNoiseUp &&
                       (!innerValid || innerMedian <= innerExpected + params_.planeDistanceM + innerSpread + upBias * sigma);
   if (!lowOk || !highOk) {
+    if (partialSplit) return rejectPartial();
     stats.add(Counter::RejectedHeight);
     verdict(ClusterVerdict::Height);
     // Step 10b''': one cluster over two levels. Every height from the first level's band up
@@ -1455,8 +1468,11 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // by half the shortfall. The relative tolerance alone admits that for a long class (an
   // orange top 0.35 m short, 17 cm off), so a side may fall short by at most twice
   // maxCentreShiftM, plus one sigma for the noise of the quantile extents (as above).
-  const float shortL = std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
-  const float shortW = std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
+  // A strip of a cut cluster (partialParent_) may be cut as well, by a brick of another
+  // colour over it: it may fall short by half as much.
+  const float shortScale = partialParent_ ? 0.5f : 1.0f;
+  const float shortL = shortScale * std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
+  const float shortW = shortScale * std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
   const bool allowSplit = (kind == ClusterKind::Whole || kind == ClusterKind::Level) && params_.maxSplitBricks > 1;
   const bool lengthFits = haveRect && lengthM >= dims.lengthM - shortL && lengthM <= dims.lengthM + tolL + inflateL;
   const bool widthFits = haveRect && widthM >= dims.widthM - shortW && widthM <= dims.widthM + tolW + inflateW;
@@ -1476,8 +1492,9 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // by noise to 0.35 x 0.35 m at 4 m came out 45 degrees off), and the fit turns the box by
   // kMaxYawChangeRad at most: then it starts from the outline's diagonals and its other axis
   // as well, and the first start that fits decides.
-  if (kind == ClusterKind::Whole && lengthFits && !widthFits && widthM > dims.widthM && widthM <= 2.5f * dims.widthM &&
-      range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 && !request.classMap.empty()) {
+  if (kind == ClusterKind::Whole && !partial && lengthFits && !widthFits && widthM > dims.widthM &&
+      widthM <= 2.5f * dims.widthM && range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 &&
+      !request.classMap.empty()) {
     const bool yawUnknown = widthM >= kSquareOutlineRatio * lengthM;
     constexpr float kStartYaws[4] = {0.0f, 0.78539816f, -0.78539816f, 1.5707963f};
     for (int start = 0; start < (yawUnknown ? 4 : 1) && !sizedByColour; ++start) {
@@ -1490,6 +1507,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
           static_cast<float>(sizedScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(sizedScore.band);
     }
   }
+  if (partialSplit && lengthFits && widthFits) return rejectPartial();
   if (!sizedByColour && (!lengthFits || !widthFits)) {
     // Step 10c': bricks laid side by side (or end to end) touch within the clustering
     // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
@@ -1501,7 +1519,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // and a cut through the outline may find one of the two or neither. Only on the ground:
     // from the image alone, two bricks side by side on a second level look much like the
     // top half of a box twice their height (a 0.4 m green cube in `hard`).
-    if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && range >= params_.colorFitMinRangeM &&
+    if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && !partial && range >= params_.colorFitMinRangeM &&
         splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, sigma, out, stats,
                       confirmed))
       return true;
@@ -1512,7 +1530,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // and the square top of a 0.4 m cube of a brick's colour, two widths wide and within
     // the noise as long as a green or red brick, was cut into two such bricks at 5.2-5.9 m.
     const bool bandSpansLevel = level >= 2 && params_.noiseSigmas * sigma > dims.heightM;
-    if (allowSplit && haveRect && partsGuess >= 2 && !silhouette && !bandSpansLevel) {
+    if (allowSplit && haveRect && (partsGuess >= 2 || partialSplit) && !silhouette && !bandSpansLevel) {
       // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
       const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
       const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;
@@ -1552,12 +1570,15 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
           if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) || !multipleFits(e, parts, brick, other >= otherBrick) ||
               other < otherBrick - otherTol || other > otherMax)
             continue;
-          if (splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
-                           e / static_cast<float>(parts), parts, out, stats, confirmed))
-            return true;
+          partialParent_ = partialSplit;
+          const bool split = splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
+                                          e / static_cast<float>(parts), parts, out, stats, confirmed);
+          partialParent_ = false;
+          if (split) return true;
         }
       }
     }
+    if (partialSplit) return rejectPartial();
     // A top-height cluster with a side shorter than the brick's may be one piece of a top
     // cut by a plate (for a red brick the pieces are a width long and under half a width wide).
     if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - shortL || widthM < dims.widthM - shortW))
@@ -1641,6 +1662,9 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       if (slot >= 0) debug_.colorFit[slot] = fitScore;
     }
   }
+  // A strip of a cut cluster (see partialSplit) is a guess where depth alone cannot place
+  // the brick beside the cut one: far enough for the colour fit, that fit must hold it.
+  if (partialParent_ && range >= params_.colorFitMinRangeM && !colorFitted) return rejectPartial();
   // Step 10b'': a low box under the top's band. The band of a first-level top reaches down
   // to half a brick only (step 7), and far away the noise is near that, so a box lower than
   // a brick (0.12 m for 0.2, at 4-5 m) keeps only its upper points and its medians come out

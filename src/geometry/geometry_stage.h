@@ -177,6 +177,7 @@ private:
 
   bool configured_ = false;
   bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()
+  bool partialParent_ = false;  // testCluster() is testing the strips of a cut cluster
   GeometryParams params_;
   float cosMaxTilt_ = 1;
   int maxPlanes_ = 4;
@@ -222,6 +223,9 @@ private:
     std::uint32_t index;
   };
   FixedVector<TopBox> tops_;
+  // Strips of a cut cluster (see partialParent_) rejected as cut themselves: the brick that
+  // runs out of the box or image, which explains its side of a neighbour's band in step 10i.
+  FixedVector<TopBox> cutNeighbours_;
   FixedVector<GrownSilhouette> topSilhouettes_;  // of tops_, made once per ROI by step 10i
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates
   // Every point in ground coordinates (e1, e2), made by the ROI's second plateBetween() that

@@ -1583,5 +1583,69 @@ TEST(GeometryStage, AFarRedTopWithASquareOutlineIsFittedAtItsOwnYaw) {
   std::printf("[ square red ] %d bricks: %d found\n", placed, found);
 }
 
+// Two bricks of one colour side by side, pointing at the camera and shifted along each other,
+// the nearer one running out of the image at its bottom: they come as one cluster cut by the
+// border, which was rejected whole as "partial" and took the fully seen brick with it
+// (`hard`: two oranges side by side at 2.7 m). The cluster is cut into strips as in step
+// 10c'; the cut strip stays partial and explains its side of the other's band (step 10i),
+// and the whole one is confirmed on its colour fit. With the split off (maxSplitBricks 1)
+// none is.
+TEST(GeometryStage, ABrickBesideOneThatRunsOutOfTheImageIsConfirmed) {
+  Config noSplit = Config::defaults();
+  noSplit.geometry.maxSplitBricks = 1;
+  int placed = 0, found = 0, foundWithoutSplit = 0;
+  // Where a point of box i's top projects in the colour image.
+  const auto topPixel = [](const SynthScene& scene, std::size_t i, float along, float across) {
+    const SynthBox& f = scene.boxes[i];
+    const float c = std::cos(f.yawRad), sn = std::sin(f.yawRad);
+    const Point3f p = scene.at(f.a + c * along - sn * across, f.b + sn * along + c * across, f.baseM + f.heightM);
+    const Eigen::Vector3f pc = transformPoint(scene.calib.depthToColor, Eigen::Vector3f(p.x, p.y, p.z));
+    return projectPoint(scene.calib.color, pc);
+  };
+  for (int k = 0; k < 8; ++k) {
+    const int classId = 1 + k % 3;
+    const float length = classId == 1 ? 0.6f : (classId == 2 ? 1.2f : 1.8f);
+    SynthBox brick = brickOf(classId, length, 1.5708f + 0.05f * static_cast<float>(k % 5 - 2));
+    // The second brick beside the first, touching, and shifted along it towards the camera.
+    SynthScene scene = sceneWithPair(2.4f + 0.1f * static_cast<float>(k % 4), 0.8f, brick, -0.3f * length, 0.202f,
+                                     static_cast<std::uint64_t>(2100 + k));
+    const auto w = static_cast<float>(scene.calib.color.width), h = static_cast<float>(scene.calib.color.height);
+    const auto inView = [&](const Eigen::Vector2f& px) {
+      return px.x() >= 4 && px.y() >= 4 && px.x() <= w - 5 && px.y() <= h - 5;
+    };
+    // Both moved towards the camera until the nearer end of the second one's top is out of
+    // the image (a tenth of its length).
+    const float b0 = scene.boxes[0].b, b1 = scene.boxes[1].b;
+    const auto secondCut = [&] { return topPixel(scene, 1, -0.4f * length, 0.0f).y() > h; };
+    for (float shift = 0; shift < 3.0f && !secondCut(); shift += 0.01f) {
+      scene.boxes[0].b = b0 - shift;
+      scene.boxes[1].b = b1 - shift;
+    }
+    bool firstInView = true;
+    for (int corner = 0; corner < 4; ++corner)
+      firstInView = firstInView && inView(topPixel(scene, 0, ((corner & 1) ? 0.5f : -0.5f) * length,
+                                                   ((corner & 2) ? 0.5f : -0.5f) * 0.2f));
+    if (!firstInView || !secondCut() || !inView(topPixel(scene, 1, 0.5f * length, 0.0f))) continue;
+    ++placed;
+    int roi[4];
+    unionRoi(scene, 0, 1, roi);
+    for (int pass = 0; pass < 2; ++pass) {
+      const RoiRun run = runRoi(scene, classId, roi, true, pass == 0 ? Config::defaults() : noSplit);
+      for (const Detection& d : run.detections) {
+        const bool first = distance(d.centerM, scene.topCenter(0)) < 0.06f;
+        if (first) ++(pass == 0 ? found : foundWithoutSplit);
+        if (pass == 0) {
+          EXPECT_TRUE(first) << "k " << k << ": a detection " << distance(d.centerM, scene.topCenter(0))
+                             << " m from the whole brick";
+        }
+      }
+    }
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_GE(found, placed - 1);
+  EXPECT_EQ(foundWithoutSplit, 0);
+  std::printf("[ beside cut ] %d pairs: %d found (%d with no split)\n", placed, found, foundWithoutSplit);
+}
+
 }  // namespace
 }  // namespace cuboid
