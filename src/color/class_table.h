@@ -126,6 +126,8 @@ public:
   int classCount() const { return classCount_; }
   /// Fraction of cells that own a block (lie on a box boundary).
   double mixedCellFraction() const { return static_cast<double>(mixedCells_) / 32768.0; }
+  /// Bytes of the RGB lookup table alone (what labelImage() reads).
+  std::size_t rgbTableBytes() const { return blocks_.size() + sizeof cellBase_; }
   /// Bytes of the lookup tables.
   std::size_t tableBytes() const {
     return blocks_.size() + sizeof cellBase_ + yuvBlocks_.size() + sizeof yuvCellBase_;

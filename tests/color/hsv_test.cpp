@@ -121,6 +121,12 @@ TEST(ClassTable, TableEqualsReferenceOnEveryRgbAndYuv) {
     }
     EXPECT_LT(t.mixedCellFraction(), 0.5);
   }
+  // Cells with the same 512 labels share one block: the default classes' RGB table is then
+  // 0.55 MB (841 blocks for 4137 cells on a box boundary, and the cell offsets), not 2.2 MB,
+  // and stays in a 1 MB L2 cache.
+  ClassTable t;
+  ASSERT_TRUE(t.configure(Config::defaults().classes).isOk());
+  EXPECT_LT(t.rgbTableBytes(), std::size_t{1} << 20);
 }
 
 TEST(ClassTable, HueWrapsForRed) {
