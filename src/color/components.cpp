@@ -110,10 +110,12 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
   const int w = x1;
   std::uint8_t cur = 0;  // label of the segment being walked (0 = background)
   int start = x0;        // its first column
+  Run* const runs = runs_.get();
+  UfNode* const uf = uf_.get();
   auto boundary = [&](int x) {
     if (cur != 0) {
-      runs_[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(x - 1), cur};
-      uf_[n] = UfNode{n, x - start};
+      runs[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(x - 1), cur};
+      uf[n] = UfNode{n, x - start};
       ++n;
     }
     cur = row[x];
@@ -161,8 +163,8 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
   for (; x < w; ++x)
     if (row[x] != cur) boundary(x);
   if (cur != 0) {
-    runs_[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(w - 1), cur};
-    uf_[n] = UfNode{n, w - start};
+    runs[n] = Run{static_cast<std::uint16_t>(start), static_cast<std::uint16_t>(w - 1), cur};
+    uf[n] = UfNode{n, w - start};
     ++n;
   }
   return n;
@@ -239,40 +241,49 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
   // the column sums (configure) at its ends. The component map is not painted here: the
   // colour stage reads regions through their runs (rowRuns) and the class map, so the
   // 4-byte-a-pixel map is only written when someone asks for it (componentMap).
+  // (Through local pointers and a local count, as in pass 1: the stores into the statistics
+  // could otherwise make the compiler reload every table for every run.)
   const ColumnSums* const sums = columnSums_.get();
+  const Run* const runs = runs_.get();
+  UfNode* const uf = uf_.get();
+  std::int32_t* const runComp = runComp_.get();
+  const std::int32_t* const rowStart = rowStart_.get();
+  ComponentStats* const stats = stats_.get();
+  const int maxComponents = maxComponents_;
+  int statCount = 0;
   for (int y = 0; y < height_; ++y) {
-    const std::int32_t rEnd = rowStart_[y + 1];
-    for (std::int32_t r = rowStart_[y]; r < rEnd; ++r) {
-      const std::int32_t parent = uf_[r].parent;
+    const std::int32_t rEnd = rowStart[y + 1];
+    for (std::int32_t r = rowStart[y]; r < rEnd; ++r) {
+      const std::int32_t parent = uf[r].parent;
       std::int32_t id = -1;
       if (parent != r) {
         // parent < r was already resolved to its root (roots precede members).
-        const std::int32_t root = uf_[parent].parent;
-        uf_[r].parent = root;
-        id = runComp_[root];
+        const std::int32_t root = uf[parent].parent;
+        uf[r].parent = root;
+        id = runComp[root];
       } else {
         ++counts.found;
-        if (uf_[r].size < minAreaPx) {
+        if (uf[r].size < minAreaPx) {
           ++counts.small;
-        } else if (statCount_ >= maxComponents_) {
+        } else if (statCount >= maxComponents) {
           ++counts.dropped;
         } else {
-          ComponentStats& s = stats_[statCount_];
+          ComponentStats& s = stats[statCount];
           s = ComponentStats{};
-          s.id = statCount_;
-          s.classId = runs_[r].cls - 1;
-          s.startX = runs_[r].x0;
+          s.id = statCount;
+          s.classId = runs[r].cls - 1;
+          s.startX = runs[r].x0;
           s.startY = y;
           s.bbox[0] = w;
           s.bbox[1] = y;
           s.bbox[2] = -1;
-          id = statCount_++;
+          id = statCount++;
         }
       }
-      runComp_[r] = id;
+      runComp[r] = id;
       if (id < 0) continue;
-      const Run run = runs_[r];
-      ComponentStats& s = stats_[id];
+      const Run run = runs[r];
+      ComponentStats& s = stats[id];
       const std::int64_t len = run.x1 - run.x0 + 1, yy = y;
       const std::int64_t sx = sums[run.x1 + 1].x - sums[run.x0].x;
       const std::int64_t sxx = sums[run.x1 + 1].xx - sums[run.x0].xx;
@@ -288,6 +299,7 @@ ComponentLabeler::Counts ComponentLabeler::label(const ImageView<const std::uint
       s.bbox[3] = y;
     }
   }
+  statCount_ = statCount;
   mapPainted_ = false;
   return counts;
 }
