@@ -1356,7 +1356,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.heightM[slot] = medianH;
   }
   const auto rejectPartial = [&] {
-    if (partialParent_ && kind == ClusterKind::Strip && haveRect)
+    if (kind == ClusterKind::CutStrip && haveRect)
       cutNeighbours_.push(TopBox{brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad}, false, false, 0});
     // Cut by the box's border at a top's height: possibly a piece of a top that continues
     // beyond the box (see lastRoiHadUndersizedTop()).
@@ -1366,8 +1366,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     return false;
   };
   // A cut cluster larger than a brick may be a whole brick beside one that runs out of the
-  // box or the image: it is cut into strips as in step 10c' (each strip is tested for being
-  // cut on its own); whatever else it fails, it stays partial.
+  // box or the image: it goes on to be cut into strips (step 10c', below).
   const bool partialSplit = partial && kind == ClusterKind::Whole && params_.maxSplitBricks > 1 && !silhouette;
   if (partial && !partialSplit) return rejectPartial();
   // Beyond maxConfirmRangeM (scaled for a noisier frame, see confirmRange_) the depth
@@ -1456,7 +1455,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // Two joined pieces (step 10f) must be a brick's length to the same half tolerance; their
   // width is that of each piece, measured like any top's.
   const float tightL = kind != ClusterKind::Whole ? 0.5f : 1.0f;
-  const float tightW = kind == ClusterKind::Strip ? 0.5f : 1.0f;
+  const float tightW = kind == ClusterKind::Strip || kind == ClusterKind::CutStrip ? 0.5f : 1.0f;
   const float inflateL = tightL * sigma, inflateW = tightW * sigma;
   const float inflate = inflateW;  // a strip's other side (step 10c'): Whole and Strip only
   const float hullInflate = params_.noiseSigmas * sigma;
@@ -1468,14 +1467,83 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // by half the shortfall. The relative tolerance alone admits that for a long class (an
   // orange top 0.35 m short, 17 cm off), so a side may fall short by at most twice
   // maxCentreShiftM, plus one sigma for the noise of the quantile extents (as above).
-  // A strip of a cut cluster (partialParent_) may be cut as well, by a brick of another
-  // colour over it: it may fall short by half as much.
-  const float shortScale = partialParent_ ? 0.5f : 1.0f;
+  // A strip of a cut cluster may be cut as well, by a brick of another colour over it: it may
+  // fall short by half as much.
+  const float shortScale = kind == ClusterKind::CutStrip ? 0.5f : 1.0f;
   const float shortL = shortScale * std::min(tolL, 2.0f * params_.maxCentreShiftM + sigma);
   const float shortW = shortScale * std::min(tolW, 2.0f * params_.maxCentreShiftM + sigma);
   const bool allowSplit = (kind == ClusterKind::Whole || kind == ClusterKind::Level) && params_.maxSplitBricks > 1;
   const bool lengthFits = haveRect && lengthM >= dims.lengthM - shortL && lengthM <= dims.lengthM + tolL + inflateL;
   const bool widthFits = haveRect && widthM >= dims.widthM - shortW && widthM <= dims.widthM + tolW + inflateW;
+  // Step 10c': bricks laid side by side (or end to end) touch within the clustering
+  // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
+  // cluster is cut into that many equal strips, and each strip must pass every test on
+  // its own, so a wrong-size box still fails (its strips are not brick tops). True when
+  // one of them gave a detection.
+  const int partsGuess = std::max(1, static_cast<int>(std::lround(area / (dims.lengthM * dims.widthM))));
+  const auto cutIntoStrips = [&](ClusterKind stripKind) {
+    // Only where depth still tells a top from its sides: in the silhouette regime a cut
+    // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
+    // Above the first level that regime starts sooner: once the noise band spans a brick's
+    // height it takes in the level below as well (on the ground, only ground lies below),
+    // and the square top of a 0.4 m cube of a brick's colour, two widths wide and within
+    // the noise as long as a green or red brick, was cut into two such bricks at 5.2-5.9 m.
+    const bool bandSpansLevel = level >= 2 && params_.noiseSigmas * sigma > dims.heightM;
+    if (!(allowSplit && haveRect && (partsGuess >= 2 || stripKind == ClusterKind::CutStrip) && !silhouette &&
+          !bandSpansLevel))
+      return false;
+    // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
+    const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
+    const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;
+    // The outline's area must be that many bricks' as well (within half the area
+    // tolerance); a blob of grass or a large plate is not.
+    const float nominalArea = dims.lengthM * dims.widthM;
+    auto areaFits = [&](int parts) {
+      const float lo = static_cast<float>(parts) * nominalArea * (1 - 0.5f * params_.areaToleranceFrac);
+      const float hi = static_cast<float>(parts) * nominalArea * (1 + 0.5f * params_.areaToleranceFrac) +
+                       2.0f * params_.noiseSigmas * sigma * (lengthM + widthM);
+      return area >= lo && area <= hi;
+    };
+    // And the cut side must be within 10% of that many bricks (a 1.5-brick box is not
+    // two), noise or not: beyond that a box of another size is as likely as the bricks.
+    // The outline, with the grid spacing and the quantiles' noise in it, errs long: two
+    // oranges side by side, shifted along each other, were 0.444 m across at 2.6 m (11%
+    // over). Where the other side is at least a brick long the cut side may be up to 15%
+    // over; a box shorter than a brick that way (0.45 x 0.2 m, for two red bricks side by
+    // side) keeps to 10%.
+    auto multipleFits = [&](float measured, int parts, float brick, bool otherFull) {
+      const float nominal = static_cast<float>(parts) * brick;
+      return measured >= 0.9f * nominal && measured <= (otherFull ? 1.15f : 1.1f) * nominal;
+    };
+    // Try both rectangle axes as the cut direction: bricks side by side are m widths
+    // across and a brick long the other way (shifted against each other by up to about
+    // half a length), bricks end to end are m lengths along and a width across.
+    const float axes[2][2] = {{ca, sa}, {-sa, ca}};
+    const float extent[2] = {lengthM, widthM}, lowEdge[2] = {loL, loW};
+    for (int axis = 0; axis < 2; ++axis) {
+      const float e = extent[axis], other = extent[1 - axis];
+      for (int sideBySide = 1; sideBySide >= 0; --sideBySide) {
+        const float brick = sideBySide ? dims.widthM : dims.lengthM;
+        const float otherBrick = sideBySide ? dims.lengthM : dims.widthM;
+        const float otherTol = sideBySide ? tolL : tolW;
+        const float otherMax = (sideBySide ? 1.6f * otherBrick : otherBrick) + otherTol + inflate;
+        const int parts = static_cast<int>(std::lround(e / brick));
+        if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) ||
+            !multipleFits(e, parts, brick, other >= otherBrick) || other < otherBrick - otherTol || other > otherMax)
+          continue;
+        if (splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
+                         e / static_cast<float>(parts), parts, stripKind, out, stats, confirmed))
+          return true;
+      }
+    }
+    return false;
+  };
+  // A cut cluster (partialSplit) that is not one brick's size may hold a whole one beside
+  // the cut one: only its strips can be tops, and whatever they fail it stays partial.
+  if (partialSplit) {
+    if (!(lengthFits && widthFits) && cutIntoStrips(ClusterKind::CutStrip)) return true;
+    return rejectPartial();
+  }
   // Step 10c''': far away the noise band takes in the upper part of a long brick's side
   // face, and noise spreads it: an orange top's outline came out 0.37-0.41 m wide at
   // 4.5-5.7 m. Where the length fits and the width is under two and a half bricks', the
@@ -1492,7 +1560,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // by noise to 0.35 x 0.35 m at 4 m came out 45 degrees off), and the fit turns the box by
   // kMaxYawChangeRad at most: then it starts from the outline's diagonals and its other axis
   // as well, and the first start that fits decides.
-  if (kind == ClusterKind::Whole && !partial && lengthFits && !widthFits && widthM > dims.widthM &&
+  if (kind == ClusterKind::Whole && lengthFits && !widthFits && widthM > dims.widthM &&
       widthM <= 2.5f * dims.widthM && range >= params_.colorFitMinRangeM && params_.colorFitMaxShiftM > 0 &&
       !request.classMap.empty()) {
     const bool yawUnknown = widthM >= kSquareOutlineRatio * lengthM;
@@ -1507,78 +1575,17 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
           static_cast<float>(sizedScore.bandMatched) <= kMaxSingleSpill * static_cast<float>(sizedScore.band);
     }
   }
-  if (partialSplit && lengthFits && widthFits) return rejectPartial();
   if (!sizedByColour && (!lengthFits || !widthFits)) {
-    // Step 10c': bricks laid side by side (or end to end) touch within the clustering
-    // distance and come as one cluster, whole multiples of a brick wide (or long). Such a
-    // cluster is cut into that many equal strips, and each strip must pass every test on
-    // its own, so a wrong-size box still fails (its strips are not brick tops).
-    const int partsGuess = std::max(1, static_cast<int>(std::lround(area / (dims.lengthM * dims.widthM))));
     // Step 10c'': where the colour fit works (colorFitMinRangeM on), two touching bricks are
     // told apart by colour first (splitByColour): there depth noise nears a brick's width,
     // and a cut through the outline may find one of the two or neither. Only on the ground:
     // from the image alone, two bricks side by side on a second level look much like the
     // top half of a box twice their height (a 0.4 m green cube in `hard`).
-    if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && !partial && range >= params_.colorFitMinRangeM &&
+    if (allowSplit && haveRect && partsGuess >= 2 && level == 1 && range >= params_.colorFitMinRangeM &&
         splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, sigma, out, stats,
                       confirmed))
       return true;
-    // Only where depth still tells a top from its sides: in the silhouette regime a cut
-    // through noisy outlines is a guess, and a wrong-size box's strips may pass as bricks.
-    // Above the first level that regime starts sooner: once the noise band spans a brick's
-    // height it takes in the level below as well (on the ground, only ground lies below),
-    // and the square top of a 0.4 m cube of a brick's colour, two widths wide and within
-    // the noise as long as a green or red brick, was cut into two such bricks at 5.2-5.9 m.
-    const bool bandSpansLevel = level >= 2 && params_.noiseSigmas * sigma > dims.heightM;
-    if (allowSplit && haveRect && (partsGuess >= 2 || partialSplit) && !silhouette && !bandSpansLevel) {
-      // The outline's lower edges along the length (ca, sa) and width (-sa, ca) axes.
-      const float loL = outline[0] * ca + outline[1] * sa - 0.5f * lengthM;
-      const float loW = -outline[0] * sa + outline[1] * ca - 0.5f * widthM;
-      // The outline's area must be that many bricks' as well (within half the area
-      // tolerance); a blob of grass or a large plate is not.
-      const float nominalArea = dims.lengthM * dims.widthM;
-      auto areaFits = [&](int parts) {
-        const float lo = static_cast<float>(parts) * nominalArea * (1 - 0.5f * params_.areaToleranceFrac);
-        const float hi = static_cast<float>(parts) * nominalArea * (1 + 0.5f * params_.areaToleranceFrac) +
-                         2.0f * params_.noiseSigmas * sigma * (lengthM + widthM);
-        return area >= lo && area <= hi;
-      };
-      // And the cut side must be within 10% of that many bricks (a 1.5-brick box is not
-      // two), noise or not: beyond that a box of another size is as likely as the bricks.
-      // The outline, with the grid spacing and the quantiles' noise in it, errs long: two
-      // oranges side by side, shifted along each other, were 0.444 m across at 2.6 m (11%
-      // over). Where the other side is at least a brick long the cut side may be up to 15%
-      // over; a box shorter than a brick that way (0.45 x 0.2 m, for two red bricks side by
-      // side) keeps to 10%.
-      auto multipleFits = [&](float measured, int parts, float brick, bool otherFull) {
-        const float nominal = static_cast<float>(parts) * brick;
-        return measured >= 0.9f * nominal && measured <= (otherFull ? 1.15f : 1.1f) * nominal;
-      };
-      // Try both rectangle axes as the cut direction: bricks side by side are m widths
-      // across and a brick long the other way (shifted against each other by up to about
-      // half a length), bricks end to end are m lengths along and a width across.
-      const float axes[2][2] = {{ca, sa}, {-sa, ca}};
-      const float extent[2] = {lengthM, widthM}, lowEdge[2] = {loL, loW};
-      for (int axis = 0; axis < 2; ++axis) {
-        const float e = extent[axis], other = extent[1 - axis];
-        for (int sideBySide = 1; sideBySide >= 0; --sideBySide) {
-          const float brick = sideBySide ? dims.widthM : dims.lengthM;
-          const float otherBrick = sideBySide ? dims.lengthM : dims.widthM;
-          const float otherTol = sideBySide ? tolL : tolW;
-          const float otherMax = (sideBySide ? 1.6f * otherBrick : otherBrick) + otherTol + inflate;
-          const int parts = static_cast<int>(std::lround(e / brick));
-          if (parts < 2 || parts > params_.maxSplitBricks || !areaFits(parts) || !multipleFits(e, parts, brick, other >= otherBrick) ||
-              other < otherBrick - otherTol || other > otherMax)
-            continue;
-          partialParent_ = partialSplit;
-          const bool split = splitCluster(request, begin, end, axes[axis][0], axes[axis][1], lowEdge[axis],
-                                          e / static_cast<float>(parts), parts, out, stats, confirmed);
-          partialParent_ = false;
-          if (split) return true;
-        }
-      }
-    }
-    if (partialSplit) return rejectPartial();
+    if (cutIntoStrips(ClusterKind::Strip)) return true;
     // A top-height cluster with a side shorter than the brick's may be one piece of a top
     // cut by a plate (for a red brick the pieces are a width long and under half a width wide).
     if (kind == ClusterKind::Whole && (!haveRect || lengthM < dims.lengthM - shortL || widthM < dims.widthM - shortW))
@@ -1664,7 +1671,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   }
   // A strip of a cut cluster (see partialSplit) is a guess where depth alone cannot place
   // the brick beside the cut one: far enough for the colour fit, that fit must hold it.
-  if (partialParent_ && range >= params_.colorFitMinRangeM && !colorFitted) return rejectPartial();
+  if (kind == ClusterKind::CutStrip && range >= params_.colorFitMinRangeM && !colorFitted) return rejectPartial();
   // Step 10b'': a low box under the top's band. The band of a first-level top reaches down
   // to half a brick only (step 7), and far away the noise is near that, so a box lower than
   // a brick (0.12 m for 0.2, at 4-5 m) keeps only its upper points and its medians come out
@@ -1909,8 +1916,8 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
 }
 
 bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy,
-                                 float lo, float step, int parts, FixedVector<Detection>& out, FrameStats& stats,
-                                 bool* confirmed) {
+                                 float lo, float step, int parts, ClusterKind kind, FixedVector<Detection>& out,
+                                 FrameStats& stats, bool* confirmed) {
   if (!(step > 0) || parts < 2) return false;
   stats.add(Counter::SplitClusters);
   // A point's strip: its ground coordinate along (ux, uy), from the outline's lower edge.
@@ -1928,7 +1935,7 @@ bool GeometryStage::splitCluster(const RoiRequest& request, std::size_t begin, s
     return s;
   };
   // Each strip is a cluster of its own, not split again.
-  return testGroups(request, begin, end, 0, parts - 1, strip, ClusterKind::Strip, out, stats, confirmed);
+  return testGroups(request, begin, end, 0, parts - 1, strip, kind, out, stats, confirmed);
 }
 
 }  // namespace cuboid

@@ -126,7 +126,9 @@ private:
   // (tighter limits, not split again), or two pieces of one top joined across a plate of
   // another colour (step 10f; not split).
   // Level: the points of one stack level of a Whole cluster that spanned two (step 10b''').
-  enum class ClusterKind { Whole, Strip, Joined, Level };
+  // CutStrip: a strip of a Whole cluster cut by the box or image border (step 10a): a Strip
+  // that needs its colour fit, may fall short less, and explains its side when cut itself.
+  enum class ClusterKind { Whole, Strip, Joined, Level, CutStrip };
   // Tests order_[begin, end) as one brick top; an oversized Whole one may be split (once)
   // into touching bricks of the class, each tested again as a Strip. True when it (or its
   // strips) gave a detection.
@@ -152,8 +154,10 @@ private:
   template <class Key>
   bool testGroups(const RoiRequest& request, std::size_t begin, std::size_t end, int firstKey, int lastKey,
                   const Key& key, ClusterKind kind, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+  // `kind` is Strip or CutStrip.
   bool splitCluster(const RoiRequest& request, std::size_t begin, std::size_t end, float ux, float uy, float lo,
-                    float step, int parts, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+                    float step, int parts, ClusterKind kind, FixedVector<Detection>& out, FrameStats& stats,
+                    bool* confirmed);
 
   // Step 10c'': a cluster of two touching bricks, told apart on the colour mask.
   // Step 10b'': true when the points over the inner half of the class's top, posed at (a, b)
@@ -177,7 +181,6 @@ private:
 
   bool configured_ = false;
   bool undersizedTop_ = false;  // see lastRoiHadUndersizedTop()
-  bool partialParent_ = false;  // testCluster() is testing the strips of a cut cluster
   GeometryParams params_;
   float cosMaxTilt_ = 1;
   int maxPlanes_ = 4;
@@ -223,7 +226,7 @@ private:
     std::uint32_t index;
   };
   FixedVector<TopBox> tops_;
-  // Strips of a cut cluster (see partialParent_) rejected as cut themselves: the brick that
+  // Strips of a cut cluster (ClusterKind::CutStrip) rejected as cut themselves: the brick that
   // runs out of the box or image, which explains its side of a neighbour's band in step 10i.
   FixedVector<TopBox> cutNeighbours_;
   FixedVector<GrownSilhouette> topSilhouettes_;  // of tops_, made once per ROI by step 10i
