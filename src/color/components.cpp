@@ -127,28 +127,29 @@ std::int32_t ComponentLabeler::extractRuns(const std::uint8_t* row, std::int32_t
   };
   int x = x0;
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#if defined(__SSE2__)
+  // With SSE2 (every x86-64 CPU) one compare of 16 labels with the 16 to their left gives the
+  // boundaries as the zero bits of a 16-bit mask. The first step is peeled off (a test in the
+  // loop cost 5 % more instructions): column x0's neighbour is 0, so there the left labels
+  // are the 16 moved one column to the right, 0 shifted in.
+  const auto boundariesOf = [&](const __m128i& v, const __m128i& left) {
+    for (unsigned m = ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, left))) & 0xFFFFu; m != 0; m &= m - 1)
+      boundary(x + __builtin_ctz(m));
+  };
+  if (x + 16 <= w) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+    boundariesOf(v, _mm_slli_si128(v, 1));
+    x += 16;
+  }
+  for (; x + 16 <= w; x += 16)
+    boundariesOf(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)),
+                 _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x - 1)));
+#else
   // Little endian: byte k of the word is column x + k, so (word << 8) | cur holds each
   // column's left neighbour (cur is column x - 1's label, 0 at x0) and the XOR's non-zero
   // bytes are the boundaries, lowest first. Sixteen labels a step while nothing changes (one
   // test for two words), then eight. Past the first step the neighbours are simply the words
   // read one column to the left, which costs two loads instead of the shifts and ors.
-#if defined(__SSE2__)
-  // With SSE2 (every x86-64 CPU) one compare of 16 labels with the 16 to their left gives the
-  // boundaries as the zero bits of a 16-bit mask: fewer instructions a step than two words.
-  if (x + 16 <= w) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
-    // Column x0's neighbour is 0: the labels moved one column to the right, 0 shifted in.
-    unsigned m = ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_slli_si128(v, 1)))) & 0xFFFFu;
-    for (; m != 0; m &= m - 1) boundary(x + __builtin_ctz(m));
-    x += 16;
-  }
-  for (; x + 16 <= w; x += 16) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
-    const __m128i left = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x - 1));
-    unsigned m = ~static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, left))) & 0xFFFFu;
-    for (; m != 0; m &= m - 1) boundary(x + __builtin_ctz(m));
-  }
-#else
   auto boundaries16 = [&](std::uint64_t dLo, std::uint64_t dHi) {
     for (std::uint64_t m = nonZeroBytes(dLo); m != 0; m &= m - 1) boundary(x + (__builtin_ctzll(m) >> 3));
     for (std::uint64_t m = nonZeroBytes(dHi); m != 0; m &= m - 1) boundary(x + 8 + (__builtin_ctzll(m) >> 3));
