@@ -24,6 +24,9 @@ constexpr float kMinFitAgreement = 0.35f;
 // nothing holds the fit, which wanders within its reach. On the synthetic sets a true top's
 // band held at most 0.83 of the class (two touching bricks of one colour).
 constexpr float kMaxFitSpill = 0.9f;
+// Step 10g: the colour fit may move a top whose length depth saw whole this far along it
+// (plus half the outline's shortfall and twice the noise).
+constexpr float kAlongSlackM = 0.05f;
 // Step 10h: a colour-fitted top is rejected when more than this share of its top face's
 // pixels are of another class. Of the 2,352 tops output on the 42 synthetic sets, the 33 over
 // 0.2 were 29 tops partly hidden by another brick (17 of them over 0.4), two placed 23-24 cm
@@ -1659,7 +1662,14 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     }
     const bool heldByBand = fitScore.band == 0 || static_cast<float>(fitScore.bandMatched) <
                                                        kMaxFitSpill * static_cast<float>(fitScore.band);
-    if (fitted && fitScore.agreement() >= kMinFitAgreement && heldByBand) {
+    // Where depth saw the whole length, it places the brick along it too: a fit that slides
+    // further than half the outline's shortfall plus the noise is following the class's
+    // colour onto the ground (sand under a warm white balance read as orange beyond an
+    // orange brick's end), and the depth outline stands.
+    const float along = (pose.a - rect.cx) * ca + (pose.b - rect.cy) * sa;
+    const float alongMax = kAlongSlackM + 0.5f * std::max(0.0f, dims.lengthM - lengthM) + 2.0f * sigma;
+    const bool heldAlong = !lengthFits || std::fabs(along) <= alongMax;
+    if (fitted && fitScore.agreement() >= kMinFitAgreement && heldByBand && heldAlong) {
       rect.cx = pose.a;
       rect.cy = pose.b;
       rect.angleRad = wrapAxisAngle(pose.yawRad);
@@ -1667,6 +1677,13 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
       fitSa = std::sin(rect.angleRad);
       colorFitted = true;
       if (slot >= 0) debug_.colorFit[slot] = fitScore;
+    }
+    // A top that passed the size test by its colour fit alone (step 10c''') has no size
+    // without it.
+    if (sizedByColour && !colorFitted) {
+      stats.add(Counter::RejectedArea);
+      verdict(ClusterVerdict::Size);
+      return false;
     }
   }
   // A strip of a cut cluster (see partialSplit) is a guess where depth alone cannot place

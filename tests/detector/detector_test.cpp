@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -245,6 +246,54 @@ TEST(DetectorAccuracy, MagnetScenes) {
   std::printf("magnets: %zu of %zu found, %zu without the join\n", found, static_cast<std::size_t>(with.all.visible),
               foundOff);
   EXPECT_GE(found, foundOff + with.all.visible / 10);
+}
+
+// A warm white balance (every colour pixel's red x 1.15 and blue x 0.85, as
+// `scripts/white-balance.py DIR OUT 1.15,1,0.85`) reads sand partly as orange, and a colour
+// fit (geometry step 10g) then has the class in its band on every side: nothing holds it,
+// and it slid orange bricks 14-29 cm along their length, away from where depth saw their
+// whole length. These are the frames of `hard` seeds 301 and 55 where it did: five false
+// positives before the fit was held to the depth outline along a length seen whole, one now
+// (frame 9 of seed 301, whose depth outline itself lies 16 cm off).
+TEST(DetectorAccuracy, AWarmWhiteBalanceDoesNotSlideOrangesAlongTheirLength) {
+  const synth::SceneSpec* spec = synth::findScene("hard");
+  ASSERT_NE(spec, nullptr);
+  const struct {
+    std::uint64_t seed;
+    std::uint32_t frame;
+  } views[] = {{301, 9}, {301, 12}, {301, 18}, {55, 9}, {55, 16}};
+  std::uint8_t table[3][256];
+  const double gains[3] = {1.15, 1.0, 0.85};
+  for (int c = 0; c < 3; ++c)
+    for (int v = 0; v < 256; ++v) table[c][v] = static_cast<std::uint8_t>(std::min(255, static_cast<int>(v * gains[c] + 0.5)));
+  eval::Score score;
+  score.minRangeM = 0.3;
+  score.maxRangeM = 6.0;
+  for (const auto& view : views) {
+    synth::SceneGenerator gen(*spec, view.seed);
+    const CameraCalibration calib = gen.calibration();
+    Rendered r;
+    r.color.allocate(calib.color.width, calib.color.height);
+    r.depth.allocate(calib.depth.width, calib.depth.height);
+    ASSERT_TRUE(gen.render(view.frame, r.color.view(), r.depth.view(), r.truth).isOk());
+    for (int y = 0; y < calib.color.height; ++y) {
+      Rgb8* row = r.color.view().row(y);
+      for (int x = 0; x < calib.color.width; ++x) row[x] = Rgb8{table[0][row[x].r], table[1][row[x].g], table[2][row[x].b]};
+    }
+    Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+    ASSERT_TRUE(d.isOk());
+    const FrameResult result = d.value()->process(frameOf(r, view.frame));
+    const std::string text = line(*d.value(), result);
+    Result<io::ParsedFrame> parsed =
+        io::parseDetectionLine(ByteSpan(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+    ASSERT_TRUE(parsed.isOk()) << parsed.status().message();
+    const std::size_t before = score.all.falsePositives;
+    score.addFrame(parsed.value(), &r.truth);
+    std::printf("warm hard%llu frame %u: %zu false positives\n", static_cast<unsigned long long>(view.seed), view.frame,
+                static_cast<std::size_t>(score.all.falsePositives - before));
+  }
+  EXPECT_LE(score.all.falsePositives, 1u);
+  EXPECT_GE(score.all.correct + score.all.drifted, score.all.visible * 8 / 10);
 }
 
 // Depth twice as noisy as the default configuration says (stereo subpixel 0.16 instead of
