@@ -257,6 +257,9 @@ namespace {
 // How far (pixels) a kept candidate's rectangle reaches when it votes: one pixel, so the
 // anti-aliased rim of the same object still counts as covered.
 constexpr int kVoteGrowPx = 1;
+// A candidate votes only if it fills at least this share of its minimum-area rectangle; a
+// brick's image fills more than three quarters of it (see kOpenedMinFill).
+constexpr float kVoterMinFill = 0.5f;
 
 // Columns [lo, hi] of row y whose pixel centres lie inside the convex quad (xs, ys);
 // false when the row misses it.
@@ -295,6 +298,11 @@ ColorStage::Voter ColorStage::voterOf(const Candidate& k) const {
   // A region spanning the frame may be ground (grass, sand) merged with same-coloured
   // bricks: it casts no votes, so what lies in it still goes to the depth stage.
   v.votes = !spansFrame(k);
+  // Nor does one that fills less than kVoterMinFill of its rectangle (two bricks joined at
+  // an angle, a brick with specks of its colour): most of that rectangle is not the region,
+  // and a separate brick lying there would lose its own box (`hard`: an orange alone,
+  // voted out by the rectangle of two others joined in a V, was then cut by their box).
+  if (static_cast<float>(k.areaPx) < kVoterMinFill * k.rect.lengthPx * k.rect.widthPx) v.votes = false;
   v.y0 = k.bbox[1] - kVoteGrowPx;
   v.y1 = k.bbox[3] + kVoteGrowPx;
   RotatedRect grown = k.rect;

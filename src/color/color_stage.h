@@ -59,7 +59,9 @@ struct Candidate {
 ///       - other classes never vote: a frame-wide region of one class (grass labelled green,
 ///         sand near orange) would otherwise erase every brick of another class inside its
 ///         rectangle; a stray region of another class inside a brick costs only one extra
-///         ROI, which the depth stage rejects by size.
+///         ROI, which the depth stage rejects by size;
+///       - a region filling less than half its rectangle (bricks joined at an angle, a brick
+///         with specks of its colour) does not vote: most of its rectangle is not its own.
 ///  5. up to maxCandidates kept candidates, largest first.
 class ColorStage {
 public:

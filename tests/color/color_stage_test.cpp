@@ -361,6 +361,28 @@ TEST(ColorStage, SameClassFragmentIsVotedOut) {
   EXPECT_EQ(s2.get(Counter::VotedOut), 0u);
 }
 
+TEST(ColorStage, ARegionFillingLittleOfItsRectangleDoesNotVote) {
+  // Two red bricks joined at a right angle (an L, about 0.4 of its rectangle) and a third
+  // lying in the L's corner, apart from it: the L's rectangle covers the third one, which
+  // was voted out and left without a box of its own.
+  Image<Rgb8> img(220, 160);
+  test::fill(img, kGrey);
+  test::paintRotatedRect(img, 110, 25, 180, 24, 0.0, kRed);   // the L's top bar
+  test::paintRotatedRect(img, 188, 85, 24, 120, 0.0, kRed);   // ... and its right bar
+  test::paintRotatedRect(img, 90, 100, 70, 24, 0.0, kRed);    // the third brick, inside
+  ColorStage stage;
+  Config cfg = Config::defaults();
+  cfg.color.minAreaPx = 20;
+  ASSERT_TRUE(stage.configure(cfg, 220, 160).isOk());
+  FrameStats s;
+  const Span<const Candidate> c = runOnce(stage, img, s);
+  EXPECT_EQ(s.get(Counter::VotedOut), 0u);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_LT(static_cast<float>(c[0].areaPx), 0.5f * c[0].rect.lengthPx * c[0].rect.widthPx);
+  EXPECT_NEAR(c[1].rect.cx, 90, 1);
+  EXPECT_NEAR(c[1].rect.cy, 100, 1);
+}
+
 TEST(ColorStage, OtherClassesNeverVote) {
   Image<Rgb8> img(200, 100);
   test::fill(img, kGrey);
