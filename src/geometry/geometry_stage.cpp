@@ -66,6 +66,11 @@ constexpr float kLevelSplitSigmaFrac = 0.3f;
 // ... and where its heights have a mode at each level: the half width of the windows
 // (in bricks) counted at either level and halfway between.
 constexpr float kLevelModeWindow = 0.15f;
+// ... each point judged by the median height of its grid neighbourhood, at most this radius
+// in cells.
+constexpr int kLevelSmoothMaxR = 3;
+// Step 10g: a top split by level may be moved this far by its colour fit.
+constexpr float kLevelFitShiftM = 0.05f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
 constexpr float kLowTopSlackM = 0.01f;
 constexpr int kMinTopPoints = 8;
@@ -233,6 +238,8 @@ Status GeometryStage::configure(const Config& config, const CameraCalibration& c
   hull_.init(roiCap + 1);
   scratch_.init(roiCap);
   scratch2_.init(roiCap);
+  levelHeights_.init(roiCap);
+  levelHeights_.resize(roiCap);  // written through data() for the points of one cluster
   planes_.init(static_cast<std::size_t>(maxPlanes_));
   planeCentroids_.init(static_cast<std::size_t>(maxPlanes_));
   planeInliers_.init(static_cast<std::size_t>(maxPlanes_));
@@ -1447,8 +1454,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     // median lies between the levels (0.27 m for a 0.2 m and a 0.4 m top). Where the noise
     // is well under half a brick, each point's nearest level splits it, and each level's
     // points are tested as a cluster of their own (once: not split by level again).
-    if (kind == ClusterKind::Whole && sigma < kLevelSplitSigmaFrac * dims.heightM)
-      return splitByLevel(request, begin, end, dims, out, stats, confirmed);
+    if (kind == ClusterKind::Whole) return splitByLevel(request, begin, end, dims, sigma, zc, out, stats, confirmed);
     return false;
   }
   // Noise along the viewing ray spreads points sideways: the quantile extents grow by
@@ -1643,15 +1649,20 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     BoxPose pose = sizedByColour ? sizedPose : BoxPose{rect.cx, rect.cy, rect.angleRad};
     SilhouetteScore fitScore = sizedScore;
     const auto label = static_cast<std::uint8_t>(request.classId + 1);
+    // A top split by level (step 10b''') lies over or under bricks of its own colour: the
+    // class is on more than one side of it, and the fit may slide onto them (a red top over
+    // two red bricks at 4.7 m was fitted 13.5 cm across, onto them). It corrects the depth
+    // outline by up to kLevelFitShiftM only.
+    const bool levelTop = kind == ClusterKind::Level;
+    const float reach = levelTop ? std::min(kLevelFitShiftM, params_.colorFitMaxShiftM) : params_.colorFitMaxShiftM;
     // A top sized by colour (step 10c''') was fitted from this start already.
-    const bool fitted = sizedByColour ||
-                        colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &pose, &fitScore);
+    const bool fitted = sizedByColour || colorFit_.fit(reg_, request.classMap, label, box, reach, &pose, &fitScore);
     // A fit that ended at its reach was held back there (the depth outline of a far top can
     // be further off, its side faces and noise pulling it towards the camera): it goes on
-    // once more from where it stopped, within the same reach again.
+    // once more from where it stopped, within the same reach again (not a top split by level).
     const float da = pose.a - rect.cx, db = pose.b - rect.cy;
     const float atReach = params_.colorFitMaxShiftM - kReachMarginM;
-    if (fitted && da * da + db * db >= atReach * atReach) {
+    if (fitted && !levelTop && da * da + db * db >= atReach * atReach) {
       BoxPose further = pose;
       SilhouetteScore furtherScore;
       if (colorFit_.fit(reg_, request.classMap, label, box, params_.colorFitMaxShiftM, &further, &furtherScore) &&
@@ -1902,10 +1913,50 @@ bool GeometryStage::testGroups(const RoiRequest& request, std::size_t begin, std
   return false;
 }
 
+const float* GeometryStage::neighbourhoodHeights(std::size_t begin, std::size_t end, int r) {
+  // The cluster's points are those of its id (a Whole cluster has one).
+  const std::int32_t id = clusterOf_[order_[begin]];
+  float* const smooth = levelHeights_.data();
+  float window[(2 * kLevelSmoothMaxR + 1) * (2 * kLevelSmoothMaxR + 1)];
+  r = std::min(r, kLevelSmoothMaxR);
+  for (std::size_t j = begin; j < end; ++j) {
+    const std::uint32_t i = order_[j];
+    const int cell = static_cast<int>(cellOf_[i]);
+    const int gx = cell % gridW_, gy = cell / gridW_;
+    std::size_t m = 0;
+    for (int y = std::max(0, gy - r); y <= std::min(gridH_ - 1, gy + r); ++y) {
+      const std::int32_t* const row = cells_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gridW_);
+      for (int x = std::max(0, gx - r); x <= std::min(gridW_ - 1, gx + r); ++x) {
+        const std::int32_t q = row[x];
+        if (q >= 0 && clusterOf_[static_cast<std::size_t>(q)] == id) window[m++] = heights_[static_cast<std::size_t>(q)];
+      }
+    }
+    std::nth_element(window, window + m / 2, window + m);  // m >= 1: the point itself
+    smooth[i] = window[m / 2];
+  }
+  return smooth;
+}
+
 bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, std::size_t end, const ClassDims& dims,
-                                 FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+                                 float sigma, float zc, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed) {
+  // Each point's level is that of the median height of the cluster's points in its grid
+  // neighbourhood, (2r + 1)^2 cells with r the largest (up to kLevelSmoothMaxR) whose window
+  // spans at most half the brick's width: the median of m points spreads about 1.25 sigma /
+  // sqrt(m), so the noise that decides is divided by (2r + 1) / 1.25, and a median keeps the
+  // step between two tops where it is (a window across the seam follows its majority). A
+  // point's own height decided before, which at 3.7-5 m (noise 0.055-0.1 m a point, a
+  // quarter to a half of a brick) split no cluster: a red top on the ground touching one
+  // stacked beside it, two red bricks with a third across them. Where no such window fits
+  // (a top under six cells wide), the point's own height decides. Either way the split
+  // needs that noise well under half a brick (kLevelSplitSigmaFrac).
+  const float widthCells = dims.widthM * static_cast<float>(reg_.calibration().depth.fx) / (zc * static_cast<float>(stride_));
+  int r = 0;
+  while (r < kLevelSmoothMaxR && static_cast<float>(2 * (r + 1) + 1) <= 0.5f * widthCells) ++r;
+  const float levelSigma = r > 0 ? 1.25f * sigma / static_cast<float>(2 * r + 1) : sigma;
+  if (!(levelSigma < kLevelSplitSigmaFrac * dims.heightM)) return false;
+  const float* const levelH = r > 0 ? neighbourhoodHeights(begin, end, r) : heights_.data();
   auto levelOf = [&](std::uint32_t i) {
-    const int k = static_cast<int>(heights_[i] / dims.heightM + 0.5f);
+    const int k = static_cast<int>(levelH[i] / dims.heightM + 0.5f);
     return std::max(1, std::min(k, params_.maxStackLevels));
   };
   const auto minPoints = static_cast<std::size_t>(params_.minClusterPoints);
@@ -1920,7 +1971,7 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
     const float half = kLevelModeWindow * dims.heightM;
     std::size_t atLower = 0, atUpper = 0, between = 0;
     for (std::size_t j = begin; j < end; ++j) {
-      const float h = heights_[order_[j]];
+      const float h = levelH[order_[j]];
       atLower += std::fabs(h - lower) < half ? 1 : 0;
       atUpper += std::fabs(h - upper) < half ? 1 : 0;
       between += std::fabs(h - 0.5f * (lower + upper)) < half ? 1 : 0;

@@ -166,8 +166,12 @@ private:
   bool lowTopPoints(const ClassDims& dims, float kh, float a, float b, float ca, float sa, float sigma);
   // Step 10b''': tests the points of each stack level of order_[begin, end) as a cluster of
   // their own, when at least two levels hold minClusterPoints. True when one gave a detection.
+  // sigma: a point's noise at the cluster's depth zc.
   bool splitByLevel(const RoiRequest& request, std::size_t begin, std::size_t end, const ClassDims& dims,
-                    FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+                    float sigma, float zc, FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
+  // Of each point of the Whole cluster order_[begin, end): the median height of the
+  // cluster's points in the (2r + 1)^2 grid cells around it (levelHeights_, by point).
+  const float* neighbourhoodHeights(std::size_t begin, std::size_t end, int r);
   bool splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2], float yawRad,
                      float ca, float sa, float lengthM, float widthM, float medianH, float sigma,
                      FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);
@@ -241,6 +245,7 @@ private:
   FixedVector<Point2f> hull_;
   FixedVector<float> scratch_;
   FixedVector<float> scratch2_;
+  FixedVector<float> levelHeights_;  // point -> its neighbourhood's median height (step 10b''')
   FixedVector<float> groundHeights_;  // heights of the points that may be ground (step 5a), in point order
   // One grid row of step 3, deprojected and registered at once (DepthRegistration::mapRow;
   // sized to the depth width in configure()).

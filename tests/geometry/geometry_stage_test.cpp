@@ -1381,6 +1381,51 @@ TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
   std::printf("[ two levels ] %d of %d tops found\n", found, expected);
 }
 
+// The same at 3.6-4.4 m with red bricks, the stacked one on a red base (as a red brick on
+// the ground touching a red pair stacked beside it): there the noise is a quarter to two
+// fifths of a brick (0.05-0.08 m a point), and a point's own height put it on the wrong
+// level so often that the two modes of height were not seen. Each point's level is now that
+// of the median height of its grid neighbourhood (step 10b'''), and a top split by level
+// is moved by its colour fit by 5 cm at most (the red base below the stacked top is the
+// class too): 12 of these 16 tops are found, 2 before, and none elsewhere.
+TEST(GeometryStage, FarBricksOnTwoLevelsOfOneColourAreToldApartByLevel) {
+  int found = 0, expected = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthScene scene;
+    scene.cameraHeightM = 2.6f + 0.2f * static_cast<float>(k % 4);
+    scene.pitchRad = 0.75f;
+    scene.seed = static_cast<std::uint64_t>(2300 + k);
+    const float yaw = -0.7f + 0.2f * static_cast<float>(k);
+    const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
+    SynthBox ground, stacked, base;
+    ground.classId = stacked.classId = base.classId = 0;
+    ground.lengthM = stacked.lengthM = base.lengthM = 0.3f;
+    ground.yawRad = stacked.yawRad = base.yawRad = yaw;
+    ground.a = s * off;
+    ground.b = scene.axisB() - c * off;
+    stacked.a = base.a = -s * off;
+    stacked.b = base.b = scene.axisB() + c * off;
+    stacked.baseM = 0.2f;
+    scene.boxes = {ground, stacked, base};
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    expected += 2;
+    int both[4];
+    unionRoi(scene, 0, 1, both);
+    const RoiRun run = runRoi(scene, 0, both, true, Config::defaults());
+    bool hit[2] = {false, false};
+    for (const Detection& d : run.detections) {
+      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
+      EXPECT_LT(std::min(d0, d1), 0.1f) << "k " << k << ": a detection away from both tops";
+      hit[0] = hit[0] || d0 < 0.1f;
+      hit[1] = hit[1] || d1 < 0.1f;
+    }
+    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+  }
+  ASSERT_GE(expected, 12);
+  std::printf("[ far two levels ] %d of %d tops found\n", found, expected);
+  EXPECT_GE(3 * found, 2 * expected);
+}
+
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
 float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
   const SynthBox& k = scene.boxes[i];
