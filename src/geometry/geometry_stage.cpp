@@ -1965,6 +1965,11 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
   // (windows of the same width). Heights of one top between the levels (a 0.3 m box for
   // 0.2 m bricks), or one level with a tail, stay one cluster. (Two such levels each hold
   // minClusterPoints nearest to them, so each level's cluster below can be tested.)
+  // Neighbourhood medians are good to a fraction of the noise, but the windows across the
+  // seam between two tops take values between the levels: with them, fewer halfway than
+  // near either level suffice (two red tops at 4.8 m, on the ground and stacked: 75 and 64
+  // points near the levels, 36 halfway).
+  const std::size_t betweenWeight = r > 0 ? 1 : 2;
   bool twoModes = false;
   for (int k = 1; k < params_.maxStackLevels && !twoModes; ++k) {
     const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
@@ -1976,7 +1981,7 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
       atUpper += std::fabs(h - upper) < half ? 1 : 0;
       between += std::fabs(h - 0.5f * (lower + upper)) < half ? 1 : 0;
     }
-    twoModes = atLower >= minPoints && atUpper >= minPoints && 2 * between < std::min(atLower, atUpper);
+    twoModes = atLower >= minPoints && atUpper >= minPoints && betweenWeight * between < std::min(atLower, atUpper);
   }
   if (!twoModes) return false;
   stats.add(Counter::LevelSplitClusters);

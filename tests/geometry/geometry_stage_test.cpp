@@ -1337,7 +1337,7 @@ TEST(GeometryStage, ABrickStackedOnOneOfItsColourIsNotTakenAsTilted) {
 // colour, on the far side): one cluster, because every height from the first level's band
 // up is some level's band, with its median between the levels (none of these 12 tops was
 // found). Its points split by their nearest level (step 10b''') give both tops in most
-// views (9 of 12; a ground top whose level took in the lower half of its neighbour's side
+// views (10 of 12 with neighbourhood medians, 9 by each point's own height; a ground top whose level took in the lower half of its neighbour's side
 // face may still be too wide).
 TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
   int found = 0, expected = 0;
@@ -1387,7 +1387,7 @@ TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
 // level so often that the two modes of height were not seen. Each point's level is now that
 // of the median height of its grid neighbourhood (step 10b'''), and a top split by level
 // is moved by its colour fit by 5 cm at most (the red base below the stacked top is the
-// class too): 12 of these 16 tops are found, 2 before, and none elsewhere.
+// class too): 14 of these 16 tops are found (2 by each point's own height), none elsewhere.
 TEST(GeometryStage, FarBricksOnTwoLevelsOfOneColourAreToldApartByLevel) {
   int found = 0, expected = 0;
   for (int k = 0; k < 8; ++k) {
@@ -1423,7 +1423,32 @@ TEST(GeometryStage, FarBricksOnTwoLevelsOfOneColourAreToldApartByLevel) {
   }
   ASSERT_GE(expected, 12);
   std::printf("[ far two levels ] %d of %d tops found\n", found, expected);
-  EXPECT_GE(3 * found, 2 * expected);
+  EXPECT_GE(4 * found, 3 * expected);
+}
+
+// A red-coloured box whose top lies between the levels (0.3 m high, a red brick's top
+// otherwise) at 3.5-5 m is no brick on either level: its cluster fails the height test, and
+// its heights (each point's neighbourhood median, step 10b''') have one mode, halfway
+// between, so the level split does not make two tops of it.
+TEST(GeometryStage, AFarBoxTopBetweenTwoLevelsIsNotSplitByLevel) {
+  int placed = 0, detections = 0;
+  std::uint32_t heightRejected = 0, levelSplits = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox box = brickOf(0, 0.3f, -0.6f + 0.15f * static_cast<float>(k));
+    box.heightM = 0.3f;
+    SynthScene scene = sceneWithBrick(2.6f + 0.2f * static_cast<float>(k % 4), 0.75f + 0.05f * static_cast<float>(k % 3), box);
+    scene.seed = static_cast<std::uint64_t>(2400 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    const RoiRun run = runScene(scene, 0, -1, true);
+    detections += static_cast<int>(run.detections.size());
+    heightRejected += run.stats.get(Counter::RejectedHeight);
+    levelSplits += run.stats.get(Counter::LevelSplitClusters);
+  }
+  ASSERT_GE(placed, 6);
+  EXPECT_GE(heightRejected, static_cast<std::uint32_t>(placed));
+  EXPECT_EQ(levelSplits, 0u);
+  EXPECT_EQ(detections, 0);
 }
 
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
