@@ -1337,8 +1337,8 @@ TEST(GeometryStage, ABrickStackedOnOneOfItsColourIsNotTakenAsTilted) {
 // colour, on the far side): one cluster, because every height from the first level's band
 // up is some level's band, with its median between the levels (none of these 12 tops was
 // found). Its points split by their nearest level (step 10b''') give both tops in most
-// views (10 of 12 with neighbourhood medians, 9 by each point's own height; a ground top whose level took in the lower half of its neighbour's side
-// face may still be too wide).
+// views (10 of 12 with neighbourhood medians, 9 by each point's own height; a ground top
+// whose level took in the lower half of its neighbour's side face may still be too wide).
 TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
   int found = 0, expected = 0;
   for (int k = 0; k < 6; ++k) {
