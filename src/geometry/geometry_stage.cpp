@@ -958,7 +958,8 @@ void GeometryStage::dropUnexplained(const RoiRequest& request, std::size_t outBe
   // larger than one brick: a 0.45 x 0.3 x 0.12 m box, a 0.25 m cube, or two red bricks side
   // by side (0.4 x 0.3 m) taken as one top at their seam, 6-9 cm from either. Such a top is
   // not confirmed. Judged once every top of the ROI is known, so a neighbour found later
-  // explains its side too.
+  // explains its side too, as does a brick whose cluster was rejected as cut by the box or
+  // the image (a green brick at 2.8 m beside one its box took in part of was dropped).
   bool judged = false;
   for (const TopBox& t : tops_) judged = judged || t.judged;
   if (!judged) return;
@@ -1366,7 +1367,7 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     debug_.heightM[slot] = medianH;
   }
   const auto rejectPartial = [&] {
-    if (kind == ClusterKind::CutStrip && haveRect)
+    if ((kind == ClusterKind::CutStrip || kind == ClusterKind::Whole) && haveRect)
       cutNeighbours_.push(TopBox{brickBox(dims, kh), BoxPose{rect.cx, rect.cy, rect.angleRad}, false, false, 0});
     // Cut by the box's border at a top's height: possibly a piece of a top that continues
     // beyond the box (see lastRoiHadUndersizedTop()).

@@ -230,10 +230,10 @@ private:
     std::uint32_t index;
   };
   FixedVector<TopBox> tops_;
-  // Strips of a cut cluster (ClusterKind::CutStrip) rejected as cut themselves: the brick that
-  // runs out of the box or image, which explains its side of a neighbour's band in step 10i.
-  // (Past its capacity a cut strip explains nothing: a whole top beside it may be dropped,
-  // none is kept that would not be.)
+  // Clusters rejected as cut (Whole clusters, and strips of a cut cluster, ClusterKind::
+  // CutStrip): a brick that runs out of the box or image, which explains its side of a
+  // neighbour's band in step 10i. (Past its capacity a cut one explains nothing: a whole top
+  // beside it may be dropped, none is kept that would not be.)
   FixedVector<TopBox> cutNeighbours_;
   FixedVector<GrownSilhouette> topSilhouettes_;  // of tops_, made once per ROI by step 10i
   FixedVector<Point2f> flat_;              // cluster points in ground coordinates

@@ -3,6 +3,7 @@
 // real scenes without bricks, and accuracy on synthetic scenes.
 #include "cuboid/detector.h"
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -294,6 +295,50 @@ TEST(DetectorAccuracy, AWarmWhiteBalanceDoesNotSlideOrangesAlongTheirLength) {
   }
   EXPECT_LE(score.all.falsePositives, 1u);
   EXPECT_GE(score.all.correct + score.all.drifted, score.all.visible * 8 / 10);
+}
+
+// A green brick at 2.8 m (`hard` seed 501, frame 13) whose box takes in part of another
+// green brick: that one's cluster is cut by the box's border and rejected as partial, and
+// its colour in the band around the first top, with a flat green plate on the other side,
+// made step 10i drop the top as the colour running on. A cluster rejected as cut now
+// explains its side of that band, as a cut strip does, and the brick is found.
+TEST(DetectorAccuracy, ABrickBesideOneCutByItsBoxIsNotDroppedForItsColour) {
+  const synth::SceneSpec* spec = synth::findScene("hard");
+  ASSERT_NE(spec, nullptr);
+  synth::SceneGenerator gen(*spec, 501);
+  const CameraCalibration calib = gen.calibration();
+  Rendered r;
+  r.color.allocate(calib.color.width, calib.color.height);
+  r.depth.allocate(calib.depth.width, calib.depth.height);
+  ASSERT_TRUE(gen.render(13, r.color.view(), r.depth.view(), r.truth).isOk());
+  Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
+  ASSERT_TRUE(d.isOk());
+  const FrameResult result = d.value()->process(frameOf(r, 13));
+  // The green brick whose top centre projects nearest to colour pixel (528, 104).
+  const io::TruthBrick* brick = nullptr;
+  float best = 1e9f;
+  for (const io::TruthBrick& b : r.truth.bricks) {
+    if (b.color != "green" || !b.visible) continue;
+    const Eigen::Vector3f pc = transformPoint(calib.depthToColor, Eigen::Vector3f(static_cast<float>(b.center[0]),
+                                                                                  static_cast<float>(b.center[1]),
+                                                                                  static_cast<float>(b.center[2])));
+    const Eigen::Vector2f px = projectPoint(calib.color, pc);
+    const float e = (px - Eigen::Vector2f(528, 104)).norm();
+    if (e < best) {
+      best = e;
+      brick = &b;
+    }
+  }
+  ASSERT_NE(brick, nullptr);
+  ASSERT_LT(best, 5.0f);
+  bool found = false;
+  for (const Detection& det : result.detections) {
+    const double dx = static_cast<double>(det.centerM[0]) - brick->center[0],
+                 dy = static_cast<double>(det.centerM[1]) - brick->center[1],
+                 dz = static_cast<double>(det.centerM[2]) - brick->center[2];
+    found = found || (det.classId == 1 && std::sqrt(dx * dx + dy * dy + dz * dz) < 0.1);
+  }
+  EXPECT_TRUE(found);
 }
 
 // Depth twice as noisy as the default configuration says (stereo subpixel 0.16 instead of
