@@ -71,6 +71,9 @@ constexpr float kLevelModeWindow = 0.15f;
 constexpr int kLevelSmoothMaxR = 3;
 // Step 10g: a top split by level may be moved this far by its colour fit.
 constexpr float kLevelFitShiftM = 0.05f;
+// Step 10b'''': a top is higher than the class's when more than this share of the points
+// over its inner half lie above the level's band (where that band is narrow).
+constexpr float kMaxAboveBandFrac = 0.25f;
 // Step 10b'': a fitted top's own median may lie this much lower than its noise allows.
 constexpr float kLowTopSlackM = 0.01f;
 constexpr int kMinTopPoints = 8;
@@ -1443,8 +1446,34 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // former down). High: both, each within its own noise.
   const bool lowOk = medianH >= kh - params_.heightToleranceM - medNoise ||
                      (innerValid && innerMedian >= innerExpected - params_.heightToleranceM - innerSpread - 0.25f * sigma);
-  const bool highOk = medianH <= kh + params_.planeDistanceM + medNoiseUp &&
-                      (!innerValid || innerMedian <= innerExpected + params_.planeDistanceM + innerSpread + upBias * sigma);
+  bool highOk = medianH <= kh + params_.planeDistanceM + medNoiseUp &&
+                (!innerValid || innerMedian <= innerExpected + params_.planeDistanceM + innerSpread + upBias * sigma);
+  // Step 10b'''': near by the band above the level is narrow, and a box a little taller than
+  // a brick (the 0.25 m cube at 1.7 m: its top 5 cm, 4.5 sigma, above a brick's) leaves most
+  // of its top above it: the cluster is its lower tail and the side faces' upper band, whose
+  // median is a brick's. All of the ROI's points over the inner half of the rectangle, from
+  // half a brick below the level to half a brick above, tell: more than kMaxAboveBandFrac of
+  // them above the band is a top higher than the class's. Only where the band ends at least
+  // a sigma below halfway to the next level (nearer than about 3 m for 0.2 m bricks); a
+  // brick stacked across the top lies beyond halfway, its side faces thin in the ground plane.
+  const float bandTop = kh + params_.planeDistanceM + params_.noiseSigmas * sigma;
+  if (highOk && haveRect && sigma > 0 && bandTop + sigma <= kh + 0.5f * dims.heightM) {
+    const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
+    const float lo = kh - 0.5f * dims.heightM, hi = kh + 0.5f * dims.heightM;
+    std::size_t inner = 0, above = 0;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const float h = heights_[i];
+      if (!(h >= lo && h <= hi)) continue;
+      const Point3f& p = points_[i];
+      const float a = dot3(e1_, p) - outline[0], b = dot3(e2_, p) - outline[1];
+      if (!(std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW)) continue;
+      ++inner;
+      above += h > bandTop ? 1 : 0;
+    }
+    if (inner >= static_cast<std::size_t>(params_.minClusterPoints) &&
+        static_cast<float>(above) > kMaxAboveBandFrac * static_cast<float>(inner))
+      highOk = false;
+  }
   if (!lowOk || !highOk) {
     if (partialSplit) return rejectPartial();
     stats.add(Counter::RejectedHeight);

@@ -362,6 +362,19 @@ TEST(GeometryStage, RejectsTheQuarterMetreCubeByItsInnerTop) {
   EXPECT_EQ(r.bricks, r.views);
 }
 
+// Near by (1.3-2.6 m) the band above the level is narrow (2.5 sigma is 1-3 cm), and the cube's
+// top, 5 cm above a brick's, lies mostly above it: the cluster is the top's lower tail and the
+// side faces' upper band, with a brick's median, and the inner top's median (step 10b') is
+// cut by the same band. Step 10b'''' counts all of the ROI's points over the inner half:
+// 0 of these 12 cubes are confirmed (4 without it), and all 12 bricks.
+TEST(GeometryStage, RejectsTheQuarterMetreCubeNearBy) {
+  const CubeVsBrick r = cubesAndBricks(12, 1.0f, 2600);
+  EXPECT_GE(r.views, 8);
+  std::printf("[ near cube ] %d views: %d cubes, %d bricks confirmed\n", r.views, r.cubes, r.bricks);
+  EXPECT_EQ(r.cubes, 0) << "of " << r.views;
+  EXPECT_EQ(r.bricks, r.views);
+}
+
 TEST(GeometryStage, ConfirmsBrickOnBrick) {
   SynthScene scene;
   scene.cameraHeightM = 1.8f;
