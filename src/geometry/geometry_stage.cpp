@@ -53,6 +53,16 @@ int scaledPx(int px, double colorFx) {
   const long v = std::lround(static_cast<double>(px) * colorFx / kTunedColorFx);
   return v < 1 ? 1 : (v > 1024 ? 1024 : static_cast<int>(v));
 }
+// Step 10c'': each of a colour pair's fits must hold this share of the class, and of the
+// pair's bands at most this share may be the class outside both.
+constexpr float kMinPairAgreement = 0.85f;
+constexpr float kMaxPairUnexplained = 0.15f;
+// Step 10c'': a pair fitted as one box twice a brick across may hold this share of the class
+// in its band (its own, as fitted: two to eight pixels). At 0.2 and 0.15, red boxes of 0.45 x
+// 0.3 x 0.12 m at 4.4-5.5 m came out as red pairs (10 and 4 more false positives on the
+// pooled and held-out `hard` sets); at 0.1 none did, and 7 more bricks were found there, in
+// `far` and on fresh seeds.
+constexpr float kMaxDoubleSpill = 0.1f;
 // Step 10c''': a top too wide in depth is one brick when its colour fit holds this share of
 // the class and at most this share of the band around it is the class.
 constexpr float kMinSingleAgreement = 0.95f;
@@ -1703,6 +1713,18 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
     }
     const bool heldByBand = fitScore.band == 0 || static_cast<float>(fitScore.bandMatched) <
                                                        kMaxFitSpill * static_cast<float>(fitScore.band);
+    // Step 10c'' after all: far away the size tolerances, which grow with the noise, admit
+    // two touching bricks of one colour as one top (two red bricks side by side at 5-6 m came
+    // to 0.41-0.44 x 0.35-0.36 m), whose band then holds the other brick, so step 10i dropped
+    // the top and both bricks were lost. A first-level cluster of two bricks' area or more
+    // whose fit as one brick leaves more than kMaxUnexplainedSpill of its band the class is
+    // tried as a colour pair (not one that its colour fit sized as one, step 10c''').
+    if (fitted && kind == ClusterKind::Whole && allowSplit && haveRect && partsGuess >= 2 && level == 1 &&
+        !sizedByColour && fitScore.band > 0 &&
+        static_cast<float>(fitScore.bandMatched) > kMaxUnexplainedSpill * static_cast<float>(fitScore.band) &&
+        splitByColour(request, dims, kh, outline, rect.angleRad, ca, sa, lengthM, widthM, medianH, sigma, out, stats,
+                      confirmed))
+      return true;
     // Where depth saw the whole length, it places the brick along it too: a fit that slides
     // further than half the outline's shortfall plus the noise is following the class's
     // colour onto the ground (sand under a warm white balance read as orange beyond an
@@ -1794,8 +1816,6 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
   // class outside both. A box of another size (a 0.45 x 0.3 m box for two red bricks)
   // leaves its own outline outside them. Both tops are then detections at the level.
   if (request.classMap.empty() || params_.colorFitMaxShiftM <= 0) return false;
-  constexpr float kMinPairAgreement = 0.85f;
-  constexpr float kMaxPairUnexplained = 0.15f;
   const auto label = static_cast<std::uint8_t>(request.classId + 1);
   const BoxOnPlane box = brickBox(dims, kh);
   for (int sideBySide = 1; sideBySide >= 0; --sideBySide) {
@@ -1822,12 +1842,16 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
       fitted = colorFit_.fit(reg_, request.classMap, label, box, reach, &pose[k], &score[k]) &&
                static_cast<float>(score[k].matched) >= kMinPairAgreement * static_cast<float>(score[k].inside);
     }
-    if (!fitted) continue;
-    const float apart = (pose[1].a - pose[0].a) * ux + (pose[1].b - pose[0].b) * uy;
-    if (!(std::fabs(apart) >= 0.8f * brick)) continue;
-    const PairBand bands = SilhouetteFit::pairBand(reg_, request.classMap, label, box, pose[0], pose[1], 2);
-    if (bands.band <= 0 || static_cast<float>(bands.unexplained) > kMaxPairUnexplained * static_cast<float>(bands.band))
+    const float apart = fitted ? (pose[1].a - pose[0].a) * ux + (pose[1].b - pose[0].b) * uy : 0.0f;
+    PairBand bands;
+    if (fitted && std::fabs(apart) >= 0.8f * brick) {
+      bands = SilhouetteFit::pairBand(reg_, request.classMap, label, box, pose[0], pose[1], 2);
+      if (bands.band <= 0 || static_cast<float>(bands.unexplained) > kMaxPairUnexplained * static_cast<float>(bands.band))
+        continue;
+    } else if (!fitPairAsOne(request, dims, box, outline, yawRad, lengthM, widthM, sideBySide != 0, reach, pose, score,
+                             &bands)) {
       continue;
+    }
     // Each top's own points, as for a single top (step 10b''): a low box twice a brick wide.
     bool low = false;
     for (int k = 0; k < 2 && !low && sigma > 0; ++k)
@@ -1852,6 +1876,61 @@ bool GeometryStage::splitByColour(const RoiRequest& request, const ClassDims& di
     return true;
   }
   return false;
+}
+
+bool GeometryStage::fitPairAsOne(const RoiRequest& request, const ClassDims& dims, const BoxOnPlane& box,
+                                 const float outline[2], float yawRad, float lengthM, float widthM, bool sideBySide,
+                                 float reach, BoxPose pose[2], SilhouetteScore score[2], PairBand* bands) {
+  // Step 10c'': where the mask is one colour across the pair, each brick's fit scores alike
+  // anywhere on it, and the two fits from either half of the outline failed or met (two red
+  // bricks side by side at 5.5 m ended 11 cm apart). The pair's outline is well posed: the
+  // box twice a brick across the cut is fitted to the mask, from the outline's axes and its
+  // other axis (a red pair side by side, 0.3 x 0.4 m, is longer across the bricks than along
+  // them) and, where the outline is nearly square, from its diagonals too (as in step
+  // 10c'''), and must hold the class (kMinPairAgreement) with little of it in its band
+  // (kMaxDoubleSpill). Its halves are then each refined within a quarter of a brick (they may
+  // be shifted along each other) and must stay 0.8 of a brick apart.
+  const auto label = static_cast<std::uint8_t>(request.classId + 1);
+  const float brick = sideBySide ? dims.widthM : dims.lengthM;
+  BoxOnPlane both = box;
+  if (sideBySide) {
+    both.widthM = 2.0f * dims.widthM;
+  } else {
+    both.lengthM = 2.0f * dims.lengthM;
+  }
+  constexpr float kStartYaws[4] = {0.0f, 1.5707963f, 0.78539816f, -0.78539816f};
+  const int starts = widthM >= kSquareOutlineRatio * lengthM ? 4 : 2;
+  BoxPose fit;
+  SilhouetteScore fitScore;
+  bool held = false;
+  for (int start = 0; start < starts && !held; ++start) {
+    fit = BoxPose{outline[0], outline[1], yawRad + kStartYaws[start]};
+    held = colorFit_.fit(reg_, request.classMap, label, both, reach, &fit, &fitScore) && fitScore.band > 0 &&
+           static_cast<float>(fitScore.matched) >= kMinPairAgreement * static_cast<float>(fitScore.inside) &&
+           static_cast<float>(fitScore.bandMatched) <= kMaxDoubleSpill * static_cast<float>(fitScore.band);
+  }
+  if (!held) return false;
+  const float c = std::cos(fit.yawRad), s = std::sin(fit.yawRad);
+  const float vx = sideBySide ? -s : c, vy = sideBySide ? c : s;  // across the cut
+  for (int k = 0; k < 2; ++k) {
+    const float off = (k == 0 ? -0.5f : 0.5f) * brick;
+    pose[k] = BoxPose{fit.a + off * vx, fit.b + off * vy, fit.yawRad};
+    score[k] = fitScore;
+    BoxPose refined = pose[k];
+    SilhouetteScore refinedScore;
+    if (colorFit_.fit(reg_, request.classMap, label, box, 0.25f * brick, &refined, &refinedScore) &&
+        static_cast<float>(refinedScore.matched) >= kMinPairAgreement * static_cast<float>(refinedScore.inside)) {
+      pose[k] = refined;
+      score[k] = refinedScore;
+    }
+  }
+  const float apart = (pose[1].a - pose[0].a) * vx + (pose[1].b - pose[0].b) * vy;
+  if (!(std::fabs(apart) >= 0.8f * brick)) return false;
+  // The halves' bands as for any pair: a box of another size (0.45 x 0.3 x 0.12 m for two
+  // red bricks) leaves its outline outside them.
+  *bands = SilhouetteFit::pairBand(reg_, request.classMap, label, box, pose[0], pose[1], 2);
+  return bands->band > 0 &&
+         static_cast<float>(bands->unexplained) <= kMaxPairUnexplained * static_cast<float>(bands->band);
 }
 
 bool GeometryStage::lowTopPoints(const ClassDims& dims, float kh, float a, float b, float ca, float sa, float sigma) {

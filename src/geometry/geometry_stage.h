@@ -172,6 +172,11 @@ private:
   // Of each point of the Whole cluster order_[begin, end): the median height of the
   // cluster's points in the (2r + 1)^2 grid cells around it (levelHeights_, by point).
   const float* neighbourhoodHeights(std::size_t begin, std::size_t end, int r);
+  // Step 10c'': the pair as one box twice the brick across the cut, its halves refined (see
+  // the .cpp); true with their poses, scores and the pair's band.
+  bool fitPairAsOne(const RoiRequest& request, const ClassDims& dims, const BoxOnPlane& box, const float outline[2],
+                    float yawRad, float lengthM, float widthM, bool sideBySide, float reach, BoxPose pose[2],
+                    SilhouetteScore score[2], PairBand* bands);
   bool splitByColour(const RoiRequest& request, const ClassDims& dims, float kh, const float outline[2], float yawRad,
                      float ca, float sa, float lengthM, float widthM, float medianH, float sigma,
                      FixedVector<Detection>& out, FrameStats& stats, bool* confirmed);

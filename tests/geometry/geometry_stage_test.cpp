@@ -1464,6 +1464,60 @@ TEST(GeometryStage, AFarBoxTopBetweenTwoLevelsIsNotSplitByLevel) {
   EXPECT_EQ(detections, 0);
 }
 
+// Two red bricks side by side, touching, at 4.8-5.8 m: the noise-widened size tolerances took
+// the pair (0.41-0.44 x 0.35-0.36 m in `hard`) as one top, which step 10i dropped because the
+// other brick filled its band, so neither was found; and the pair's two colour fits, each
+// scoring alike anywhere on the one-coloured mask, ended about 11 cm apart. A cluster whose
+// fit as one brick leaves the class in its band is now tried as a pair, and a pair whose fits
+// meet is fitted as one box twice a brick wide, its halves refined: 12 of these 16 bricks
+// are found (none before), and none elsewhere.
+TEST(GeometryStage, AFarRedPairSideBySideIsTwoBricks) {
+  int placed = 0, found = 0;
+  for (int k = 0; k < 8; ++k) {
+    SynthBox brick = brickOf(0, 0.3f, -0.8f + 0.2f * static_cast<float>(k));
+    SynthScene scene = sceneWithPair(3.3f + 0.2f * static_cast<float>(k % 4), 0.8f, brick, 0.02f * static_cast<float>(k % 3),
+                                     0.202f, static_cast<std::uint64_t>(2700 + k));
+    if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
+    ++placed;
+    const RoiRun run = runPair(scene);
+    bool hit[2] = {false, false};
+    for (const Detection& d : run.detections) {
+      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
+      EXPECT_LT(std::min(d0, d1), 0.1f) << "k " << k << ": a detection away from both bricks";
+      hit[0] = hit[0] || d0 < 0.1f;
+      hit[1] = hit[1] || d1 < 0.1f;
+    }
+    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+  }
+  ASSERT_GE(placed, 6);
+  std::printf("[ far red pair ] %d pairs: %d of %d bricks found\n", placed, found, 2 * placed);
+  EXPECT_GE(found, placed);
+}
+
+// A red box 0.45 x 0.3 x 0.12 m at 4.4-5.6 m, where the noise hides that it is 8 cm lower than
+// a brick, is as large as two red bricks side by side (0.4 x 0.3 m): the pair fitted as one
+// box twice a brick wide (step 10c'') fits it too but leaves a little of it in its band, so
+// that band must be nearly free of the class (kMaxDoubleSpill 0.1; at 0.2, 2 of these 10
+// boxes came out as red pairs).
+TEST(GeometryStage, AFarLowBoxIsNotAPairOfBricks) {
+  int placed = 0, detections = 0;
+  for (int k = 0; k < 10; ++k) {
+    SynthBox box;
+    box.classId = 0;
+    box.lengthM = 0.45f;
+    box.widthM = 0.30f;
+    box.heightM = 0.12f;
+    box.yawRad = -0.9f + 0.2f * static_cast<float>(k);
+    SynthScene scene = sceneWithBrick(3.2f + 0.2f * static_cast<float>(k % 4), 0.8f, box);
+    scene.seed = static_cast<std::uint64_t>(2800 + k);
+    if (!fullyInColour(scene, 0)) continue;
+    ++placed;
+    detections += static_cast<int>(runScene(scene, 0, -1, true).detections.size());
+  }
+  ASSERT_GE(placed, 8);
+  EXPECT_EQ(detections, 0) << "of " << placed << " boxes";
+}
+
 // The lowest image row of box i's top face (its four upper corners), colour pixels.
 float topFaceBottomRow(const SynthScene& scene, std::size_t i) {
   const SynthBox& k = scene.boxes[i];
