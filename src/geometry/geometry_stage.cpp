@@ -2063,6 +2063,25 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
   while (r < kLevelSmoothMaxR && static_cast<float>(2 * (r + 1) + 1) <= 0.5f * widthCells) ++r;
   const float levelSigma = r > 0 ? 1.25f * sigma / static_cast<float>(2 * r + 1) : sigma;
   if (!(levelSigma < kLevelSplitSigmaFrac * dims.heightM)) return false;
+  // The medians cost a window a point: first the points' own heights must hold
+  // minClusterPoints near two neighbouring levels (within the mode window plus a sigma), as
+  // two tops' do; one top between the levels (a box of another height) has them in neither.
+  if (r > 0) {
+    bool nearTwo = false;
+    const float reach = kLevelModeWindow * dims.heightM + sigma;
+    const auto minPts = static_cast<std::size_t>(params_.minClusterPoints);
+    for (int k = 1; k < params_.maxStackLevels && !nearTwo; ++k) {
+      const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
+      std::size_t atLower = 0, atUpper = 0;
+      for (std::size_t j = begin; j < end; ++j) {
+        const float h = heights_[order_[j]];
+        atLower += std::fabs(h - lower) < reach ? 1 : 0;
+        atUpper += std::fabs(h - upper) < reach ? 1 : 0;
+      }
+      nearTwo = atLower >= minPts && atUpper >= minPts;
+    }
+    if (!nearTwo) return false;
+  }
   const float* const levelH = r > 0 ? neighbourhoodHeights(begin, end, r) : heights_.data();
   auto levelOf = [&](std::uint32_t i) {
     const int k = static_cast<int>(levelH[i] / dims.heightM + 0.5f);
