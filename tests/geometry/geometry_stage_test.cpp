@@ -1100,6 +1100,17 @@ TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
   }
 }
 
+// The generator's low red box, 0.45 x 0.3 x 0.12 m, at `yaw`.
+SynthBox lowRedBox(float yaw) {
+  SynthBox box;
+  box.classId = 0;
+  box.lengthM = 0.45f;
+  box.widthM = 0.30f;
+  box.heightM = 0.12f;
+  box.yawRad = yaw;
+  return box;
+}
+
 // A red box lower and larger than a brick (0.45 x 0.3 x 0.12 m, one of the generator's
 // wrong-size boxes) 3.6-5 m away. There the band of a first-level top is cut at half a brick
 // only and the noise is near that, so the box's upper points pass as a brick's top and its
@@ -1110,13 +1121,8 @@ TEST(GeometryStage, FarTouchingBricksOfOneColourAreToldApartByColour) {
 TEST(GeometryStage, AFarLowBoxIsNotABrick) {
   int detections = 0, placed = 0;
   for (int k = 0; k < 10; ++k) {
-    SynthBox box;
-    box.classId = 0;
-    box.lengthM = 0.45f;
-    box.widthM = 0.30f;
-    box.heightM = 0.12f;
-    box.yawRad = -0.7f + 0.13f * static_cast<float>(k);
-    SynthScene scene = sceneWithBrick(2.2f + 0.1f * static_cast<float>(k), 0.65f, box);
+    SynthScene scene = sceneWithBrick(2.2f + 0.1f * static_cast<float>(k), 0.65f,
+                                      lowRedBox(-0.7f + 0.13f * static_cast<float>(k)));
     scene.seed = static_cast<std::uint64_t>(700 + k);
     if (!fullyInColour(scene, 0)) continue;
     ++placed;
@@ -1346,6 +1352,43 @@ TEST(GeometryStage, ABrickStackedOnOneOfItsColourIsNotTakenAsTilted) {
   std::printf("[ stacked on its colour ] %d stacks: %d upper tops found, %d clusters taken as tilted\n", placed, found, tilted);
 }
 
+// A brick of class `classId` on the ground touching one of its class stacked beside it, on a
+// base of class `baseClass` and length `baseLength` (on the far side), all three at `yaw`.
+SynthScene twoLevelScene(float cameraHeight, float yaw, std::uint64_t seed, int classId, float length, int baseClass,
+                         float baseLength) {
+  SynthScene scene;
+  scene.cameraHeightM = cameraHeight;
+  scene.pitchRad = 0.75f;
+  scene.seed = seed;
+  const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
+  SynthBox ground, stacked, base;
+  ground.classId = stacked.classId = classId;
+  ground.lengthM = stacked.lengthM = length;
+  base.classId = baseClass;
+  base.lengthM = baseLength;
+  ground.yawRad = stacked.yawRad = base.yawRad = yaw;
+  ground.a = s * off;
+  ground.b = scene.axisB() - c * off;
+  stacked.a = base.a = -s * off;
+  stacked.b = base.b = scene.axisB() + c * off;
+  stacked.baseM = 0.2f;
+  scene.boxes = {ground, stacked, base};
+  return scene;
+}
+
+// How many of the tops of boxes 0 and 1 some detection lies within `tolerance` of; every
+// detection must lie that near one of them.
+int topsFound(const RoiRun& run, const SynthScene& scene, float tolerance, const char* what) {
+  bool hit[2] = {false, false};
+  for (const Detection& d : run.detections) {
+    const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
+    EXPECT_LT(std::min(d0, d1), tolerance) << what << ": a detection away from both tops";
+    hit[0] = hit[0] || d0 < tolerance;
+    hit[1] = hit[1] || d1 < tolerance;
+  }
+  return (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+}
+
 // A brick on the ground touching one of its colour stacked beside it (on a base of another
 // colour, on the far side): one cluster, because every height from the first level's band
 // up is some level's band, with its median between the levels (none of these 12 tops was
@@ -1355,39 +1398,16 @@ TEST(GeometryStage, ABrickStackedOnOneOfItsColourIsNotTakenAsTilted) {
 TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
   int found = 0, expected = 0;
   for (int k = 0; k < 6; ++k) {
-    SynthScene scene;
-    scene.cameraHeightM = 2.2f + 0.1f * static_cast<float>(k % 4);
-    scene.pitchRad = 0.75f;
-    scene.seed = static_cast<std::uint64_t>(900 + k);
     const float yaw = -0.5f + 0.2f * static_cast<float>(k);
-    const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
-    SynthBox ground, stacked, base;
-    ground.classId = stacked.classId = 2;
-    ground.lengthM = stacked.lengthM = 1.2f;
-    ground.yawRad = stacked.yawRad = base.yawRad = yaw;
-    base.classId = 3;
-    base.lengthM = 1.8f;
-    ground.a = s * off;
-    ground.b = scene.axisB() - c * off;
-    stacked.a = base.a = -s * off;
-    stacked.b = base.b = scene.axisB() + c * off;
-    stacked.baseM = 0.2f;
-    scene.boxes = {ground, stacked, base};
+    const SynthScene scene = twoLevelScene(2.2f + 0.1f * static_cast<float>(k % 4), yaw,
+                                           static_cast<std::uint64_t>(900 + k), 2, 1.2f, 3, 1.8f);
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     expected += 2;
     int both[4];
     unionRoi(scene, 0, 1, both);
-    const RoiRun run = runRoi(scene, 2, both, true, Config::defaults());
-    bool hit[2] = {false, false};
-    for (const Detection& d : run.detections) {
-      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
-      // A top may come twice (the level's points were also cut into strips, and each strip's
-      // colour fit found it); the detector merges such twins. None is elsewhere.
-      EXPECT_LT(std::min(d0, d1), 0.05f) << "yaw " << yaw;
-      hit[0] = hit[0] || d0 < 0.05f;
-      hit[1] = hit[1] || d1 < 0.05f;
-    }
-    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+    // A top may come twice (the level's points were also cut into strips, and each strip's
+    // colour fit found it); the detector merges such twins. None is elsewhere.
+    found += topsFound(runRoi(scene, 2, both, true, Config::defaults()), scene, 0.05f, "two levels");
   }
   ASSERT_GE(expected, 8);
   EXPECT_GE(4 * found, 3 * expected);
@@ -1404,35 +1424,13 @@ TEST(GeometryStage, BricksOnTwoLevelsTouchingAreToldApartByLevel) {
 TEST(GeometryStage, FarBricksOnTwoLevelsOfOneColourAreToldApartByLevel) {
   int found = 0, expected = 0;
   for (int k = 0; k < 8; ++k) {
-    SynthScene scene;
-    scene.cameraHeightM = 2.6f + 0.2f * static_cast<float>(k % 4);
-    scene.pitchRad = 0.75f;
-    scene.seed = static_cast<std::uint64_t>(2300 + k);
-    const float yaw = -0.7f + 0.2f * static_cast<float>(k);
-    const float c = std::cos(yaw), s = std::sin(yaw), off = 0.5f * (0.20f + 0.002f);
-    SynthBox ground, stacked, base;
-    ground.classId = stacked.classId = base.classId = 0;
-    ground.lengthM = stacked.lengthM = base.lengthM = 0.3f;
-    ground.yawRad = stacked.yawRad = base.yawRad = yaw;
-    ground.a = s * off;
-    ground.b = scene.axisB() - c * off;
-    stacked.a = base.a = -s * off;
-    stacked.b = base.b = scene.axisB() + c * off;
-    stacked.baseM = 0.2f;
-    scene.boxes = {ground, stacked, base};
+    const SynthScene scene = twoLevelScene(2.6f + 0.2f * static_cast<float>(k % 4), -0.7f + 0.2f * static_cast<float>(k),
+                                           static_cast<std::uint64_t>(2300 + k), 0, 0.3f, 0, 0.3f);
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     expected += 2;
     int both[4];
     unionRoi(scene, 0, 1, both);
-    const RoiRun run = runRoi(scene, 0, both, true, Config::defaults());
-    bool hit[2] = {false, false};
-    for (const Detection& d : run.detections) {
-      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
-      EXPECT_LT(std::min(d0, d1), 0.1f) << "k " << k << ": a detection away from both tops";
-      hit[0] = hit[0] || d0 < 0.1f;
-      hit[1] = hit[1] || d1 < 0.1f;
-    }
-    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+    found += topsFound(runRoi(scene, 0, both, true, Config::defaults()), scene, 0.1f, "far two levels");
   }
   ASSERT_GE(expected, 12);
   std::printf("[ far two levels ] %d of %d tops found\n", found, expected);
@@ -1479,15 +1477,7 @@ TEST(GeometryStage, AFarRedPairSideBySideIsTwoBricks) {
                                      0.202f, static_cast<std::uint64_t>(2700 + k));
     if (!fullyInColour(scene, 0) || !fullyInColour(scene, 1)) continue;
     ++placed;
-    const RoiRun run = runPair(scene);
-    bool hit[2] = {false, false};
-    for (const Detection& d : run.detections) {
-      const float d0 = distance(d.centerM, scene.topCenter(0)), d1 = distance(d.centerM, scene.topCenter(1));
-      EXPECT_LT(std::min(d0, d1), 0.1f) << "k " << k << ": a detection away from both bricks";
-      hit[0] = hit[0] || d0 < 0.1f;
-      hit[1] = hit[1] || d1 < 0.1f;
-    }
-    found += (hit[0] ? 1 : 0) + (hit[1] ? 1 : 0);
+    found += topsFound(runPair(scene), scene, 0.1f, "far red pair");
   }
   ASSERT_GE(placed, 6);
   std::printf("[ far red pair ] %d pairs: %d of %d bricks found\n", placed, found, 2 * placed);
@@ -1502,13 +1492,8 @@ TEST(GeometryStage, AFarRedPairSideBySideIsTwoBricks) {
 TEST(GeometryStage, AFarLowBoxIsNotAPairOfBricks) {
   int placed = 0, detections = 0;
   for (int k = 0; k < 10; ++k) {
-    SynthBox box;
-    box.classId = 0;
-    box.lengthM = 0.45f;
-    box.widthM = 0.30f;
-    box.heightM = 0.12f;
-    box.yawRad = -0.9f + 0.2f * static_cast<float>(k);
-    SynthScene scene = sceneWithBrick(3.2f + 0.2f * static_cast<float>(k % 4), 0.8f, box);
+    SynthScene scene = sceneWithBrick(3.2f + 0.2f * static_cast<float>(k % 4), 0.8f,
+                                      lowRedBox(-0.9f + 0.2f * static_cast<float>(k)));
     scene.seed = static_cast<std::uint64_t>(2800 + k);
     if (!fullyInColour(scene, 0)) continue;
     ++placed;
