@@ -1431,14 +1431,16 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // evidence, and the cluster's median alone decides.
   bool innerValid = false;
   float innerMedian = 0, innerExpected = 0, innerSpread = 0;
+  // Whether point p lies over the inner half of the rectangle (along both axes).
+  const auto overInnerHalf = [&, halfL = 0.25f * lengthM, halfW = 0.25f * widthM](const Point3f& p) {
+    const float a = dot3(e1_, p) - outline[0], b = dot3(e2_, p) - outline[1];
+    return std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW;
+  };
   if (haveRect && sigma > 0) {
-    const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
     scratch_.clear();
     for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t i = order_[k];
-      const Point3f& p = points_[i];
-      const float a = dot3(e1_, p) - outline[0], b = dot3(e2_, p) - outline[1];
-      if (std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW) scratch_.push(heights_[i]);
+      if (overInnerHalf(points_[i])) scratch_.push(heights_[i]);
     }
     const std::size_t ni = scratch_.size();
     if (ni >= static_cast<std::size_t>(params_.minClusterPoints)) {
@@ -1468,15 +1470,11 @@ bool GeometryStage::testCluster(const RoiRequest& request, std::size_t begin, st
   // brick stacked across the top lies beyond halfway, its side faces thin in the ground plane.
   const float bandTop = kh + params_.planeDistanceM + params_.noiseSigmas * sigma;
   if (highOk && haveRect && sigma > 0 && bandTop + sigma <= kh + 0.5f * dims.heightM) {
-    const float halfL = 0.25f * lengthM, halfW = 0.25f * widthM;
     const float lo = kh - 0.5f * dims.heightM, hi = kh + 0.5f * dims.heightM;
     std::size_t inner = 0, above = 0;
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const float h = heights_[i];
-      if (!(h >= lo && h <= hi)) continue;
-      const Point3f& p = points_[i];
-      const float a = dot3(e1_, p) - outline[0], b = dot3(e2_, p) - outline[1];
-      if (!(std::fabs(a * ca + b * sa) < halfL && std::fabs(-a * sa + b * ca) < halfW)) continue;
+      if (!(h >= lo && h <= hi) || !overInnerHalf(points_[i])) continue;
       ++inner;
       above += h > bandTop ? 1 : 0;
     }
@@ -2063,22 +2061,31 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
   while (r < kLevelSmoothMaxR && static_cast<float>(2 * (r + 1) + 1) <= 0.5f * widthCells) ++r;
   const float levelSigma = r > 0 ? 1.25f * sigma / static_cast<float>(2 * r + 1) : sigma;
   if (!(levelSigma < kLevelSplitSigmaFrac * dims.heightM)) return false;
+  // Of heights hs (by point), how many of the cluster's lie within `half` of level k, of the
+  // level above it and of halfway between.
+  struct LevelCounts {
+    std::size_t lower = 0, upper = 0, between = 0;
+  };
+  const auto countsAt = [&](const float* hs, int k, float half) {
+    LevelCounts n;
+    const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
+    for (std::size_t j = begin; j < end; ++j) {
+      const float h = hs[order_[j]];
+      n.lower += std::fabs(h - lower) < half ? 1 : 0;
+      n.upper += std::fabs(h - upper) < half ? 1 : 0;
+      n.between += std::fabs(h - 0.5f * (lower + upper)) < half ? 1 : 0;
+    }
+    return n;
+  };
+  const auto minPoints = static_cast<std::size_t>(params_.minClusterPoints);
   // The medians cost a window a point: first the points' own heights must hold
   // minClusterPoints near two neighbouring levels (within the mode window plus a sigma), as
   // two tops' do; one top between the levels (a box of another height) has them in neither.
   if (r > 0) {
     bool nearTwo = false;
-    const float reach = kLevelModeWindow * dims.heightM + sigma;
-    const auto minPts = static_cast<std::size_t>(params_.minClusterPoints);
     for (int k = 1; k < params_.maxStackLevels && !nearTwo; ++k) {
-      const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
-      std::size_t atLower = 0, atUpper = 0;
-      for (std::size_t j = begin; j < end; ++j) {
-        const float h = heights_[order_[j]];
-        atLower += std::fabs(h - lower) < reach ? 1 : 0;
-        atUpper += std::fabs(h - upper) < reach ? 1 : 0;
-      }
-      nearTwo = atLower >= minPts && atUpper >= minPts;
+      const LevelCounts n = countsAt(heights_.data(), k, kLevelModeWindow * dims.heightM + sigma);
+      nearTwo = n.lower >= minPoints && n.upper >= minPoints;
     }
     if (!nearTwo) return false;
   }
@@ -2087,7 +2094,6 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
     const int k = static_cast<int>(levelH[i] / dims.heightM + 0.5f);
     return std::max(1, std::min(k, params_.maxStackLevels));
   };
-  const auto minPoints = static_cast<std::size_t>(params_.minClusterPoints);
   // Two tops make two modes of height: some pair of neighbouring levels must each hold
   // minClusterPoints near the level and, halfway between them, fewer than half as many
   // (windows of the same width). Heights of one top between the levels (a 0.3 m box for
@@ -2100,16 +2106,8 @@ bool GeometryStage::splitByLevel(const RoiRequest& request, std::size_t begin, s
   const std::size_t betweenWeight = r > 0 ? 1 : 2;
   bool twoModes = false;
   for (int k = 1; k < params_.maxStackLevels && !twoModes; ++k) {
-    const float lower = static_cast<float>(k) * dims.heightM, upper = lower + dims.heightM;
-    const float half = kLevelModeWindow * dims.heightM;
-    std::size_t atLower = 0, atUpper = 0, between = 0;
-    for (std::size_t j = begin; j < end; ++j) {
-      const float h = levelH[order_[j]];
-      atLower += std::fabs(h - lower) < half ? 1 : 0;
-      atUpper += std::fabs(h - upper) < half ? 1 : 0;
-      between += std::fabs(h - 0.5f * (lower + upper)) < half ? 1 : 0;
-    }
-    twoModes = atLower >= minPoints && atUpper >= minPoints && betweenWeight * between < std::min(atLower, atUpper);
+    const LevelCounts n = countsAt(levelH, k, kLevelModeWindow * dims.heightM);
+    twoModes = n.lower >= minPoints && n.upper >= minPoints && betweenWeight * n.between < std::min(n.lower, n.upper);
   }
   if (!twoModes) return false;
   stats.add(Counter::LevelSplitClusters);

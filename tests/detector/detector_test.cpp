@@ -29,16 +29,21 @@ struct Rendered {
   io::TruthFrame truth;
 };
 
+// Frame `frame` of gen's scene.
+Rendered renderFrame(synth::SceneGenerator& gen, std::uint32_t frame) {
+  const CameraCalibration& calib = gen.calibration();
+  Rendered r;
+  r.color.allocate(calib.color.width, calib.color.height);
+  r.depth.allocate(calib.depth.width, calib.depth.height);
+  EXPECT_TRUE(gen.render(frame, r.color.view(), r.depth.view(), r.truth).isOk());
+  return r;
+}
+
 std::vector<Rendered> render(const synth::SceneSpec& spec, std::uint64_t seed, int frames, CameraCalibration* calib) {
   synth::SceneGenerator gen(spec, seed);
   *calib = gen.calibration();
-  std::vector<Rendered> out(static_cast<std::size_t>(frames));
-  for (int i = 0; i < frames; ++i) {
-    Rendered& r = out[static_cast<std::size_t>(i)];
-    r.color.allocate(calib->color.width, calib->color.height);
-    r.depth.allocate(calib->depth.width, calib->depth.height);
-    EXPECT_TRUE(gen.render(static_cast<std::uint32_t>(i), r.color.view(), r.depth.view(), r.truth).isOk());
-  }
+  std::vector<Rendered> out;
+  for (int i = 0; i < frames; ++i) out.push_back(renderFrame(gen, static_cast<std::uint32_t>(i)));
   return out;
 }
 
@@ -273,10 +278,7 @@ TEST(DetectorAccuracy, AWarmWhiteBalanceDoesNotSlideOrangesAlongTheirLength) {
   for (const auto& view : views) {
     synth::SceneGenerator gen(*spec, view.seed);
     const CameraCalibration calib = gen.calibration();
-    Rendered r;
-    r.color.allocate(calib.color.width, calib.color.height);
-    r.depth.allocate(calib.depth.width, calib.depth.height);
-    ASSERT_TRUE(gen.render(view.frame, r.color.view(), r.depth.view(), r.truth).isOk());
+    Rendered r = renderFrame(gen, view.frame);
     for (int y = 0; y < calib.color.height; ++y) {
       Rgb8* row = r.color.view().row(y);
       for (int x = 0; x < calib.color.width; ++x) row[x] = Rgb8{table[0][row[x].r], table[1][row[x].g], table[2][row[x].b]};
@@ -307,10 +309,7 @@ TEST(DetectorAccuracy, ABrickBesideOneCutByItsBoxIsNotDroppedForItsColour) {
   ASSERT_NE(spec, nullptr);
   synth::SceneGenerator gen(*spec, 501);
   const CameraCalibration calib = gen.calibration();
-  Rendered r;
-  r.color.allocate(calib.color.width, calib.color.height);
-  r.depth.allocate(calib.depth.width, calib.depth.height);
-  ASSERT_TRUE(gen.render(13, r.color.view(), r.depth.view(), r.truth).isOk());
+  const Rendered r = renderFrame(gen, 13);
   Result<std::unique_ptr<Detector>> d = Detector::create(Config::defaults(), calib);
   ASSERT_TRUE(d.isOk());
   const FrameResult result = d.value()->process(frameOf(r, 13));
